@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.20)
+project(ppmcl VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(OpenCL REQUIRED)
+# Debian's OpenImageIOConfig.cmake names /usr/include/opencv4 (absent without libopencv-dev),
+# so the library is found directly.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Kernel sources (and the headers they share with the host) are embedded in the binary,
+# so ppmcl runs from any directory; the host resolves their #include lines itself.
+file(GLOB_RECURSE PPMCL_KERNEL_FILES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/kernels/*.cl ${CMAKE_SOURCE_DIR}/kernels/*.h)
+set(PPMCL_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${PPMCL_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR}/kernels -DOUTPUT=${PPMCL_EMBEDDED}
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${PPMCL_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernel sources")
+
+add_library(ppmcl_core STATIC
+  host/scene/scene.cpp
+  host/scene/scene_loader.cpp
+  host/scene/mesh_loader.cpp
+  host/accel/bvh.cpp
+  host/accel/kdtree.cpp
+  host/device/opencl_context.cpp
+  host/device/kernel_options.cpp
+  host/render/radius_schedule.cpp
+  host/render/renderer.cpp
+  host/film/image.cpp
+  host/cli/units.cpp
+  ${PPMCL_EMBEDDED})
+target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
+target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+                           CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(ppmcl_core PUBLIC OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
+                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
+
+add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
+               host/cli/info_command.cpp)
+target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

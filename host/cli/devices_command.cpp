@@ -1,0 +1,34 @@
+// `ppmcl devices`: the OpenCL platforms and devices, numbered as --device takes them.
+#include <iostream>
+
+#include "cli/commands.h"
+#include "device/opencl_context.h"
+
+namespace ppmcl {
+
+void addDevicesCommand(CLI::App& app, std::function<int()>& run) {
+    CLI::App* command = app.add_subcommand("devices", "List OpenCL devices with the index --device takes");
+    command->callback([&run] {
+        run = [] {
+            try {
+                for (const DeviceDescription& d : listDevices()) {
+                    std::cout << d.index << ": " << d.name << "\n"
+                              << "   platform: " << d.platform << ", " << d.version << ", " << d.type << "\n"
+                              << "   compute units: " << d.computeUnits << ", memory: " << (d.globalMemory >> 20)
+                              << " MiB, fp64: " << (d.fp64 ? "yes" : "no")
+                              << ", 64-bit atomics: " << (d.int64Atomics ? "yes" : "no") << "\n";
+                }
+            } catch (const OpenClError& e) {
+                std::cerr << "ppmcl: " << e.what() << "\n";
+                return int(ExitOpenCl);
+            } catch (const cl::Error& e) {
+                std::cerr << "ppmcl: no OpenCL platform found (" << describeClError(e)
+                          << "): install an OpenCL driver, e.g. `apt-get install pocl-opencl-icd`\n";
+                return int(ExitOpenCl);
+            }
+            return int(ExitOk);
+        };
+    });
+}
+
+} // namespace ppmcl

@@ -1,0 +1,62 @@
+// `ppmcl info`: what a scene contains, the kernel options it gets, and its HitPoint count.
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/render_flags.h"
+#include "device/kernel_options.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+
+namespace ppmcl {
+
+void addInfoCommand(CLI::App& app, std::function<int()>& run) {
+    struct Options {
+        std::string scenePath, device;
+        RenderFlags flags;
+    };
+    auto options = std::make_shared<Options>();
+    CLI::App* sub = app.add_subcommand("info", "Describe a scene and the kernels it will get");
+    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("--device", options->device, "OpenCL device");
+    options->flags.add(sub);
+    sub->callback([options, &run] {
+        run = [options]() -> int {
+            Scene scene;
+            try {
+                scene = loadScene(options->scenePath);
+                options->flags.apply(scene.render);
+            } catch (const std::exception& e) {
+                std::cerr << "ppmcl: " << e.what() << "\n";
+                return ExitBadInput;
+            }
+            const RenderSettings& s = scene.render;
+            std::cout << "scene:      " << scene.path << "\n"
+                      << "camera:     " << scene.camera.width << "x" << scene.camera.height << ", fov " << scene.camera.fovY << "\n"
+                      << "primitives: " << scene.primitives.size() << " (" << scene.triangleCount() << " triangles)\n"
+                      << "materials:  " << scene.materials.size() << "\n"
+                      << "lights:     " << scene.lights.size() << "\n"
+                      << "extent:     " << scene.extent() << "\n"
+                      << "render:     " << s.photons << " photons, alpha " << s.alpha << ", R0 " << s.initialRadius
+                      << ", batch " << s.batch << ", update " << toString(s.update) << ", counting "
+                      << toString(s.counting) << ", direct " << toString(s.direct) << "\n"
+                      << "kernel options:\n";
+            for (const KernelOption& o : kernelOptions(scene, s)) std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
+            try {
+                OpenClContext opencl(options->device);
+                Renderer renderer(scene, s, opencl);
+                renderer.begin();
+                std::cout << "device:     " << opencl.description().name << "\n"
+                          << "HitPoints:  " << renderer.stats().hitPoints << "\n";
+            } catch (const OpenClError& e) {
+                std::cerr << "ppmcl: " << e.what() << "\n";
+                return ExitOpenCl;
+            } catch (const cl::Error& e) {
+                std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+                return ExitOpenCl;
+            }
+            return ExitOk;
+        };
+    });
+}
+
+} // namespace ppmcl

@@ -1,0 +1,27 @@
+// ppmcl: progressive photon mapping on OpenCL.
+#include <iostream>
+
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"ppmcl: progressive photon mapping (Hachisuka et al. 2008) on any OpenCL device"};
+    app.require_subcommand(1);
+    std::function<int()> run;
+    ppmcl::addRenderCommand(app, run);
+    ppmcl::addDevicesCommand(app, run);
+    ppmcl::addInfoCommand(app, run);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return ppmcl::ExitBadInput;
+    }
+    try {
+        return run();
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,216 @@
+// `ppmcl render`: renders a scene progressively and writes the images and figures.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/render_flags.h"
+#include "cli/units.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+
+namespace ppmcl {
+
+void RenderFlags::add(CLI::App* command) {
+    command->add_option("--photons", photons, "photons to emit, e.g. 10M (k/M/G suffixes)");
+    command->add_option("--time", time, "stop after this long, e.g. 30s, 2m");
+    command->add_option("--batch", batch, "photons per batch, e.g. 1M");
+    command->add_option("--alpha", alpha, "radius reduction alpha, in (0, 1)");
+    command->add_option("--radius", radius, "initial radius R0 (scene units), > 0");
+    command->add_option("--seed", seed, "random seed (integer)");
+    command->add_option("--max-depth", maxDepth, "path depth limit, 1..32");
+    command->add_option("--update", update, "photon (compare-exchange per photon) or batch (shrink per batch)");
+    command->add_option("--counting", counting, "alpha (N += alpha M) or unit (N += 1 per photon)");
+    command->add_option("--direct", direct, "photons (pure photon mapping) or rays (shadow rays at HitPoints)");
+}
+
+[[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
+    throw SceneError("--" + flag + ": expected " + expected + ", got \"" + value + "\"");
+}
+
+void RenderFlags::apply(RenderSettings& s) const {
+    auto positiveNumber = [&](const std::string& flag, const std::string& value) {
+        try {
+            size_t used;
+            double x = std::stod(value, &used);
+            if (used == value.size() && std::isfinite(x)) return x;
+        } catch (...) {
+        }
+        fail(flag, value, "a number");
+    };
+    if (!photons.empty()) {
+        auto n = parseCount(photons);
+        if (!n || *n == 0) fail("photons", photons, "a positive count such as 10M");
+        s.photons = *n;
+    }
+    if (!batch.empty()) {
+        auto n = parseCount(batch);
+        if (!n || *n == 0 || *n > (uint64_t(1) << 28)) fail("batch", batch, "a count in [1, 268M]");
+        s.batch = *n;
+    }
+    if (!time.empty()) {
+        auto t = parseDuration(time);
+        if (!t || *t <= 0) fail("time", time, "a duration > 0 such as 30s or 2m");
+        s.timeLimitSeconds = *t;
+    }
+    if (!alpha.empty()) {
+        double a = positiveNumber("alpha", alpha);
+        if (!(a > 0 && a < 1)) fail("alpha", alpha, "a number in (0, 1)");
+        s.alpha = a;
+    }
+    if (!radius.empty()) {
+        double r = positiveNumber("radius", radius);
+        if (!(r > 0)) fail("radius", radius, "a number > 0");
+        s.initialRadius = r;
+    }
+    if (!seed.empty()) {
+        auto n = parseCount(seed);
+        if (!n) fail("seed", seed, "a non-negative integer");
+        s.seed = *n;
+    }
+    if (!maxDepth.empty()) {
+        auto n = parseCount(maxDepth);
+        if (!n || *n < 1 || *n > 32) fail("max-depth", maxDepth, "an integer in [1, 32]");
+        s.maxDepth = int(*n);
+    }
+    if (!update.empty()) {
+        if (update != "photon" && update != "batch") fail("update", update, "photon or batch");
+        s.update = update == "photon" ? UpdateRule::PerPhoton : UpdateRule::Batch;
+    }
+    if (!counting.empty()) {
+        if (counting != "alpha" && counting != "unit") fail("counting", counting, "alpha or unit");
+        s.counting = counting == "alpha" ? CountingRule::Alpha : CountingRule::Unit;
+    }
+    if (!direct.empty()) {
+        if (direct != "photons" && direct != "rays") fail("direct", direct, "photons or rays");
+        s.direct = direct == "photons" ? DirectLight::Photons : DirectLight::Rays;
+    }
+}
+
+namespace {
+
+struct RenderCommand {
+    std::string scenePath, statsJson, device;
+    std::vector<std::string> outputs;
+    RenderFlags flags;
+    bool quiet = false;
+
+    int run() const;
+};
+
+std::string formatSeconds(double s) {
+    char buffer[32];
+    if (s < 60) std::snprintf(buffer, sizeof buffer, "%.1fs", s);
+    else std::snprintf(buffer, sizeof buffer, "%dm%02ds", int(s / 60), int(std::fmod(s, 60)));
+    return buffer;
+}
+
+nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, double total) {
+    return {{"device", stats.device},
+            {"compile_seconds", stats.compileSeconds},
+            {"eye_pass_seconds", stats.eyePassSeconds},
+            {"photon_pass_seconds", stats.photonPassSeconds},
+            {"total_seconds", total},
+            {"hit_points", stats.hitPoints},
+            {"max_photons_at_hit_point", stats.maxPhotonsAtHitPoint},
+            {"photons_accepted", stats.photonsAccepted},
+            {"photons_emitted", stats.photonsEmitted},
+            {"photons_per_second", stats.photonsPerSecond()},
+            {"batches", stats.batches},
+            {"settings",
+             {{"alpha", s.alpha}, {"initial_radius", s.initialRadius}, {"batch", s.batch}, {"seed", s.seed},
+              {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
+              {"direct", toString(s.direct)}}}};
+}
+
+int RenderCommand::run() const {
+    auto started = std::chrono::steady_clock::now();
+    Scene scene;
+    std::vector<std::string> targets = outputs;
+    try {
+        scene = loadScene(scenePath);
+        flags.apply(scene.render);
+        if (targets.empty()) {
+            std::string stem = std::filesystem::path(scenePath).stem().string();
+            targets = {stem + ".exr", stem + ".png"};
+        }
+        for (const std::string& target : targets) checkOutputPath(target);
+        if (!statsJson.empty()) checkOutputPath(statsJson + ".png"); // same directory test
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return ExitBadInput;
+    }
+    const RenderSettings& settings = scene.render;
+    bool terminal = isatty(STDERR_FILENO) && !quiet;
+
+    try {
+        OpenClContext opencl(device);
+        Renderer renderer(scene, settings, opencl);
+        renderer.begin();
+        while (!renderer.finished()) {
+            renderer.step(settings.batch);
+            RenderStats stats = renderer.stats();
+            double elapsed = stats.photonPassSeconds;
+            if (terminal) {
+                double rate = stats.photonsPerSecond();
+                double eta = rate > 0 ? (settings.photons - stats.photonsEmitted) / rate : 0;
+                std::fprintf(stderr, "\rphotons %s/%s  %s/s  elapsed %s  ETA %s   ", formatCount(stats.photonsEmitted).c_str(),
+                             formatCount(settings.photons).c_str(), formatCount(rate).c_str(), formatSeconds(elapsed).c_str(),
+                             formatSeconds(eta).c_str());
+            }
+            if (settings.timeLimitSeconds > 0 && elapsed + stats.eyePassSeconds >= settings.timeLimitSeconds) break;
+        }
+        Image image = renderer.snapshot();
+        RenderStats stats = renderer.stats();
+        std::map<std::string, std::string> metadata = {
+            {"ppmcl:photons_emitted", std::to_string(stats.photonsEmitted)}, {"ppmcl:scene", scenePath}};
+        for (const std::string& target : targets) writeImage(image, target, metadata);
+        double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (!quiet)
+            std::fprintf(stderr, "%sphotons %s in %s (%s/s)\n", terminal ? "\r" : "", formatCount(stats.photonsEmitted).c_str(),
+                         formatSeconds(stats.photonPassSeconds).c_str(), formatCount(stats.photonsPerSecond()).c_str());
+        std::printf("device:              %s\n", stats.device.c_str());
+        std::printf("kernel build:        %.2f s\n", stats.compileSeconds);
+        std::printf("eye pass:            %.3f s\n", stats.eyePassSeconds);
+        std::printf("photon pass:         %.3f s\n", stats.photonPassSeconds);
+        std::printf("total:               %.3f s\n", total);
+        std::printf("HitPoints:           %llu\n", (unsigned long long)stats.hitPoints);
+        std::printf("max photons at one:  %llu\n", (unsigned long long)stats.maxPhotonsAtHitPoint);
+        std::printf("photons emitted:     %llu\n", (unsigned long long)stats.photonsEmitted);
+        std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
+        for (const std::string& target : targets) std::printf("wrote:               %s\n", target.c_str());
+        if (!statsJson.empty()) {
+            std::string temporary = statsJson + ".partial";
+            std::ofstream(temporary) << statsToJson(stats, settings, total).dump(2) << "\n";
+            std::filesystem::rename(temporary, statsJson);
+        }
+    } catch (const OpenClError& e) {
+        std::cerr << "\nppmcl: " << e.what() << "\n";
+        return ExitOpenCl;
+    } catch (const cl::Error& e) {
+        std::cerr << "\nppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+        return ExitOpenCl;
+    }
+    return ExitOk;
+}
+
+} // namespace
+
+void addRenderCommand(CLI::App& app, std::function<int()>& run) {
+    auto command = std::make_shared<RenderCommand>();
+    CLI::App* sub = app.add_subcommand("render", "Render a scene with progressive photon mapping");
+    sub->add_option("scene", command->scenePath, "scene file (JSON)")->required();
+    sub->add_option("-o,--output", command->outputs, "output image(s): .exr (linear float) or .png (sRGB)");
+    command->flags.add(sub);
+    sub->add_option("--device", command->device, "OpenCL device: index from `ppmcl devices`, or part of its name");
+    sub->add_option("--stats-json", command->statsJson, "write the figures as JSON");
+    sub->add_flag("--quiet", command->quiet, "no progress line");
+    sub->callback([command, &run] { run = [command] { return command->run(); }; });
+}
+
+} // namespace ppmcl

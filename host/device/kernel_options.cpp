@@ -1,0 +1,39 @@
+#include "device/kernel_options.h"
+
+#include <sstream>
+
+namespace ppmcl {
+
+float rayEpsilon(const Scene& scene) { return 1e-5f * scene.extent(); }
+
+std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings) {
+    std::vector<KernelOption> options;
+    auto add = [&](bool condition, const std::string& define, const std::string& why) {
+        if (condition) options.push_back({define, why});
+    };
+    add(scene.hasPrimitive(PRIMITIVE_SPHERE), "HAS_SPHERES", "the scene has spheres");
+    add(scene.hasPrimitive(PRIMITIVE_QUAD) || scene.hasPrimitive(PRIMITIVE_TRIANGLE), "HAS_PARALLELOGRAMS",
+        "the scene has quads or triangles");
+    add(scene.hasMaterial(MATERIAL_MIRROR), "HAS_MIRROR", "a shape is a mirror");
+    add(scene.hasMaterial(MATERIAL_GLASS), "HAS_GLASS", "a shape is glass");
+    add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
+    add(settings.direct == DirectLight::Rays, "DIRECT_BY_RAYS", "--direct rays: photons skip their first diffuse hit");
+    add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
+    add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
+    add(settings.counting == CountingRule::Unit, "COUNTING_UNIT", "--counting unit: N += 1 per photon");
+    add(true, "MAX_DEPTH=" + std::to_string(settings.maxDepth), "render.max_depth");
+    std::ostringstream epsilon;
+    epsilon.precision(9);
+    epsilon << rayEpsilon(scene) << "f";
+    add(true, "RAY_EPSILON=" + epsilon.str(), "1e-5 of the scene's bounding-box diagonal");
+    add(true, "MIN_PATH_WEIGHT=1e-4f", "eye branches that carry less are not followed");
+    return options;
+}
+
+std::string joinKernelOptions(const std::vector<KernelOption>& options) {
+    std::string text;
+    for (const auto& o : options) text += (text.empty() ? "-D " : " -D ") + o.define;
+    return text;
+}
+
+} // namespace ppmcl

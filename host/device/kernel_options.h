@@ -1,0 +1,22 @@
+// The -D options that specialise the kernels to a scene and a set of render settings:
+// derived in this one place, printed by `ppmcl info`.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace ppmcl {
+
+struct KernelOption {
+    std::string define; // e.g. "HAS_GLASS" or "MAX_DEPTH=10"
+    std::string why;
+};
+
+std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings);
+std::string joinKernelOptions(const std::vector<KernelOption>& options); // "-D A -D B=1 ..."
+
+// Ray offsets and minimum distances, relative to the scene's size so scaled scenes agree.
+float rayEpsilon(const Scene& scene);
+
+} // namespace ppmcl

@@ -1,0 +1,163 @@
+#include "device/opencl_context.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+namespace ppmcl {
+
+static const char* errorName(cl_int code) {
+    switch (code) {
+    case CL_DEVICE_NOT_FOUND: return "CL_DEVICE_NOT_FOUND";
+    case CL_DEVICE_NOT_AVAILABLE: return "CL_DEVICE_NOT_AVAILABLE";
+    case CL_COMPILER_NOT_AVAILABLE: return "CL_COMPILER_NOT_AVAILABLE";
+    case CL_MEM_OBJECT_ALLOCATION_FAILURE: return "CL_MEM_OBJECT_ALLOCATION_FAILURE";
+    case CL_OUT_OF_RESOURCES: return "CL_OUT_OF_RESOURCES";
+    case CL_OUT_OF_HOST_MEMORY: return "CL_OUT_OF_HOST_MEMORY";
+    case CL_BUILD_PROGRAM_FAILURE: return "CL_BUILD_PROGRAM_FAILURE";
+    case CL_INVALID_VALUE: return "CL_INVALID_VALUE";
+    case CL_INVALID_BUFFER_SIZE: return "CL_INVALID_BUFFER_SIZE";
+    case CL_INVALID_KERNEL_ARGS: return "CL_INVALID_KERNEL_ARGS";
+    case CL_INVALID_WORK_GROUP_SIZE: return "CL_INVALID_WORK_GROUP_SIZE";
+    case CL_INVALID_ARG_SIZE: return "CL_INVALID_ARG_SIZE";
+    case CL_PLATFORM_NOT_FOUND_KHR: return "CL_PLATFORM_NOT_FOUND_KHR (no OpenCL platform)";
+    default: return "OpenCL error";
+    }
+}
+
+std::string describeClError(const cl::Error& error) {
+    std::ostringstream out;
+    out << error.what() << ": " << errorName(error.err()) << " (" << error.err() << ")";
+    return out.str();
+}
+
+std::vector<DeviceDescription> listDevices() {
+    std::vector<cl::Platform> platforms;
+    cl_int status = cl::Platform::get(&platforms);
+    if (status != CL_SUCCESS || platforms.empty())
+        throw OpenClError("no OpenCL platform found: install an OpenCL driver, e.g. "
+                          "`apt-get install pocl-opencl-icd` for the CPU");
+    std::vector<DeviceDescription> devices;
+    for (cl::Platform& platform : platforms) {
+        std::vector<cl::Device> found;
+        try {
+            platform.getDevices(CL_DEVICE_TYPE_ALL, &found);
+        } catch (const cl::Error&) {
+            continue; // a platform without devices
+        }
+        for (cl::Device& device : found) {
+            DeviceDescription d;
+            d.index = int(devices.size());
+            d.platform = platform.getInfo<CL_PLATFORM_NAME>();
+            d.name = device.getInfo<CL_DEVICE_NAME>();
+            d.version = device.getInfo<CL_DEVICE_VERSION>();
+            cl_device_type type = device.getInfo<CL_DEVICE_TYPE>();
+            d.type = type & CL_DEVICE_TYPE_GPU ? "GPU" : type & CL_DEVICE_TYPE_CPU ? "CPU" : "other";
+            d.globalMemory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+            d.computeUnits = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+            std::string extensions = device.getInfo<CL_DEVICE_EXTENSIONS>();
+            d.fp64 = extensions.find("cl_khr_fp64") != std::string::npos;
+            d.int64Atomics = extensions.find("cl_khr_int64_base_atomics") != std::string::npos;
+            d.device = device;
+            devices.push_back(d);
+        }
+    }
+    if (devices.empty()) throw OpenClError("OpenCL platforms exist but none has a device");
+    return devices;
+}
+
+static std::string listForMessage(const std::vector<DeviceDescription>& devices) {
+    std::string text;
+    for (const auto& d : devices) text += "\n  " + std::to_string(d.index) + ": " + d.name + " (" + d.platform + ")";
+    return text;
+}
+
+OpenClContext::OpenClContext(const std::string& requested) {
+    std::vector<DeviceDescription> devices;
+    try {
+        devices = listDevices();
+    } catch (const cl::Error& e) {
+        throw OpenClError("no OpenCL platform found (" + describeClError(e) +
+                          "): install an OpenCL driver, e.g. `apt-get install pocl-opencl-icd`");
+    }
+    std::string selector = requested;
+    if (selector.empty() && std::getenv("PPMCL_DEVICE")) selector = std::getenv("PPMCL_DEVICE");
+    const DeviceDescription* chosen = nullptr;
+    if (selector.empty()) {
+        chosen = &devices[0];
+    } else if (std::all_of(selector.begin(), selector.end(), ::isdigit)) {
+        size_t index = std::stoul(selector);
+        if (index < devices.size()) chosen = &devices[index];
+    } else {
+        for (const auto& d : devices)
+            if (!chosen && (d.name.find(selector) != std::string::npos || d.platform.find(selector) != std::string::npos))
+                chosen = &d;
+    }
+    if (!chosen) throw OpenClError("no OpenCL device matches --device " + selector + "; there are:" + listForMessage(devices));
+    description_ = *chosen;
+    try {
+        context_ = cl::Context(description_.device);
+        queue_ = cl::CommandQueue(context_, description_.device);
+    } catch (const cl::Error& e) {
+        throw OpenClError("cannot open OpenCL device " + description_.name + ": " + describeClError(e));
+    }
+}
+
+cl::Program OpenClContext::buildProgram(const std::string& mainFile, const std::string& options,
+                                        const std::vector<EmbeddedSource>& extraSources) const {
+    std::string source = expandKernelSource(mainFile, extraSources);
+    cl::Program program(context_, source);
+    try {
+        program.build(std::vector<cl::Device>{description_.device}, ("-cl-std=CL1.2 " + options).c_str());
+    } catch (const cl::Error& e) {
+        std::string log;
+        try {
+            log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(description_.device);
+        } catch (const cl::Error&) {
+            log = "(no build log available)";
+        }
+        throw OpenClError("clBuildProgram failed for kernels/" + mainFile + " with options '" + options +
+                          "' on " + description_.name + ": " + describeClError(e) + "\nbuild log:\n" + log);
+    }
+    return program;
+}
+
+static const EmbeddedSource* findSource(const std::string& path, const std::vector<EmbeddedSource>& extra) {
+    for (const auto& s : extra)
+        if (path == s.path) return &s;
+    for (const auto& s : embeddedKernelSources())
+        if (path == s.path) return &s;
+    return nullptr;
+}
+
+static void expandInto(const std::string& path, const std::vector<EmbeddedSource>& extra,
+                       std::set<std::string>& included, std::string& out) {
+    if (!included.insert(path).second) return;
+    const EmbeddedSource* source = findSource(path, extra);
+    if (!source) throw OpenClError("kernel source " + path + " is not embedded in this build");
+    std::string directory = path.find('/') == std::string::npos ? "" : path.substr(0, path.rfind('/') + 1);
+    std::istringstream lines(source->text);
+    std::string line;
+    while (std::getline(lines, line)) {
+        size_t start = line.find("#include \"");
+        if (start != std::string::npos && line.find_first_not_of(" \t") == start) {
+            std::string name = line.substr(start + 10, line.find('"', start + 10) - start - 10);
+            // Includes are relative to the including file, then to kernels/.
+            std::string candidate = directory + name;
+            expandInto(findSource(candidate, extra) ? candidate : name, extra, included, out);
+            continue;
+        }
+        out += line;
+        out += '\n';
+    }
+}
+
+std::string expandKernelSource(const std::string& path, const std::vector<EmbeddedSource>& extra) {
+    std::set<std::string> included;
+    std::string out;
+    expandInto(path, extra, included, out);
+    return out;
+}
+
+} // namespace ppmcl

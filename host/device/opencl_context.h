@@ -1,0 +1,53 @@
+// OpenCL platform and device choice, program build (with the build log on failure), queues.
+#pragma once
+#include <CL/opencl.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "device/kernel_sources.h"
+
+namespace ppmcl {
+
+// Any OpenCL failure (exit code 3); the message names the call.
+class OpenClError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct DeviceDescription {
+    int index = 0; // what --device takes
+    std::string platform, name, version, type;
+    cl_ulong globalMemory = 0;
+    cl_uint computeUnits = 0;
+    bool fp64 = false, int64Atomics = false;
+    cl::Device device;
+};
+
+// Every device of every platform, numbered in enumeration order.
+std::vector<DeviceDescription> listDevices();
+
+class OpenClContext {
+public:
+    // selector: "" (the first device; $PPMCL_DEVICE if set), an index, or part of a name.
+    explicit OpenClContext(const std::string& selector = "");
+
+    // Builds kernels/<mainFile> with its includes expanded; throws OpenClError with the log.
+    cl::Program buildProgram(const std::string& mainFile, const std::string& options,
+                             const std::vector<EmbeddedSource>& extraSources = {}) const;
+
+    const DeviceDescription& description() const { return description_; }
+    cl::Context& context() { return context_; }
+    cl::CommandQueue& queue() { return queue_; }
+
+private:
+    DeviceDescription description_;
+    cl::Context context_;
+    cl::CommandQueue queue_;
+};
+
+// "clEnqueueNDRangeKernel(tracePhotons): CL_OUT_OF_RESOURCES (-5)"
+std::string describeClError(const cl::Error& error);
+
+} // namespace ppmcl

@@ -1,0 +1,78 @@
+#include "film/image.h"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace ppmcl {
+
+namespace fs = std::filesystem;
+
+float linearToSrgb(float v) {
+    v = std::clamp(v, 0.0f, 1.0f);
+    return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+static std::string extension(const std::string& path) {
+    std::string e = fs::path(path).extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+    return e;
+}
+
+void checkOutputPath(const std::string& path) {
+    std::string e = extension(path);
+    if (e != ".exr" && e != ".png") throw std::runtime_error(path + ": expected an output file ending in .exr or .png");
+    fs::path directory = fs::path(path).parent_path();
+    if (directory.empty()) directory = ".";
+    if (!fs::is_directory(directory)) throw std::runtime_error(path + ": directory " + directory.string() + " does not exist");
+    if (access(directory.c_str(), W_OK) != 0) throw std::runtime_error(path + ": directory " + directory.string() + " is not writable");
+}
+
+void writeImage(const Image& image, const std::string& path, const std::map<std::string, std::string>& metadata) {
+    bool exr = extension(path) == ".exr";
+    fs::path target(path);
+    fs::path temporary = target.parent_path() / ("." + target.filename().string() + ".partial-" + std::to_string(getpid()));
+    auto output = OIIO::ImageOutput::create(exr ? "openexr" : "png");
+    if (!output) throw std::runtime_error(path + ": OpenImageIO has no writer for this format");
+    OIIO::ImageSpec spec(image.width, image.height, 3, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    for (const auto& [key, value] : metadata) spec.attribute(key, value);
+    bool ok = output->open(temporary.string(), spec);
+    if (ok) {
+        if (exr) {
+            ok = output->write_image(OIIO::TypeDesc::FLOAT, image.rgb.data());
+        } else {
+            std::vector<unsigned char> bytes(image.rgb.size());
+            for (size_t i = 0; i < bytes.size(); ++i)
+                bytes[i] = (unsigned char)std::lround(255.0f * linearToSrgb(image.rgb[i]));
+            ok = output->write_image(OIIO::TypeDesc::UINT8, bytes.data());
+        }
+        ok = output->close() && ok;
+    }
+    std::string error = output->geterror();
+    std::error_code ec;
+    if (ok) fs::rename(temporary, target, ec);
+    if (!ok || ec) {
+        fs::remove(temporary, ec);
+        throw std::runtime_error(path + ": cannot write the image: " + (error.empty() ? ec.message() : error));
+    }
+}
+
+Image readImage(const std::string& path) {
+    auto input = OIIO::ImageInput::open(path);
+    if (!input) throw std::runtime_error(path + ": cannot read the image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = input->spec();
+    Image image(spec.width, spec.height);
+    std::vector<float> all(size_t(spec.width) * spec.height * spec.nchannels);
+    if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
+        throw std::runtime_error(path + ": cannot read the image: " + input->geterror());
+    for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i)
+        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = all[i * spec.nchannels + std::min(c, spec.nchannels - 1)];
+    return image;
+}
+
+} // namespace ppmcl

@@ -1,0 +1,221 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "device/kernel_options.h"
+
+namespace ppmcl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+template <typename T>
+cl::Buffer upload(cl::Context& context, const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_ONLY) {
+    // OpenCL refuses zero-sized buffers; an empty array still gets one element.
+    size_t bytes = std::max<size_t>(1, data.size()) * sizeof(T);
+    if (data.empty()) return cl::Buffer(context, flags, bytes);
+    return cl::Buffer(context, flags | CL_MEM_COPY_HOST_PTR, bytes, const_cast<T*>(data.data()));
+}
+
+// Runs `kernel` over n work-items (nothing when n is 0).
+void launch(cl::CommandQueue& queue, cl::Kernel& kernel, size_t n) {
+    if (n > 0) queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange);
+}
+
+template <typename... Args>
+void setArguments(cl::Kernel& kernel, const Args&... args) {
+    cl_uint index = 0;
+    (kernel.setArg(index++, args), ...);
+}
+
+} // namespace
+
+Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl)
+    : scene_(scene), settings_(settings), opencl_(opencl) {
+    stats_.device = opencl.description().name;
+}
+
+void Renderer::begin() {
+    auto start = Clock::now();
+    program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_)));
+    eyeKernel_ = cl::Kernel(program_, "eyePass");
+    photonKernel_ = cl::Kernel(program_, "tracePhotons");
+    endBatchKernel_ = cl::Kernel(program_, "endBatch");
+    refitLeavesKernel_ = cl::Kernel(program_, "refitLeaves");
+    refitLevelKernel_ = cl::Kernel(program_, "refitLevel");
+    directKernel_ = cl::Kernel(program_, "directLight");
+    stats_.compileSeconds = secondsSince(start);
+
+    start = Clock::now();
+    cl::Context& context = opencl_.context();
+    bvh_ = buildBvh(scene_.primitives);
+    primitives_ = upload(context, bvh_.primitives);
+    bvhNodes_ = upload(context, bvh_.nodes);
+    materials_ = upload(context, scene_.materials);
+    lights_ = upload(context, scene_.lights);
+    camera_ = upload(context, std::vector<Camera>{makeCamera(scene_.camera)});
+    schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
+    radius2Table_ = upload(context, schedule_.radius2);
+    eyePass();
+    uploadHitPoints();
+    if (settings_.direct == DirectLight::Rays)
+        sampleDirectLight(scene_.hasLight(LIGHT_SPHERE) ? settings_.directSamplesPerBatch : 1);
+    opencl_.queue().finish();
+    stats_.eyePassSeconds = secondsSince(start);
+}
+
+void Renderer::eyePass() {
+    cl::Context& context = opencl_.context();
+    cl::CommandQueue& queue = opencl_.queue();
+    size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
+    cl::Buffer emission(context, CL_MEM_WRITE_ONLY, pixels * sizeof(float4));
+    cl::Buffer counter(context, CL_MEM_READ_WRITE, sizeof(cl_uint));
+    // Most pixels make one HitPoint; a pixel seeing glass makes several. If the guess is too
+    // small, the pass is repeated with the exact count it reported.
+    cl_uint capacity = cl_uint(std::min<size_t>(pixels * 2, 0xFFFFFFFFu)), count = 0;
+    for (;;) {
+        cl::Buffer hitPoints(context, CL_MEM_WRITE_ONLY, std::max<size_t>(1, capacity) * sizeof(HitPoint));
+        queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
+        setArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+                     camera_, hitPoints, counter, capacity, emission);
+        launch(queue, eyeKernel_, pixels);
+        queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
+        if (count <= capacity) {
+            hitPoints_.resize(count);
+            if (count) queue.enqueueReadBuffer(hitPoints, CL_TRUE, 0, count * sizeof(HitPoint), hitPoints_.data());
+            break;
+        }
+        capacity = count;
+    }
+    std::vector<float4> emitted(pixels);
+    queue.enqueueReadBuffer(emission, CL_TRUE, 0, pixels * sizeof(float4), emitted.data());
+    emission_.assign(pixels * 3, 0.0f);
+    for (size_t i = 0; i < pixels; ++i) {
+        emission_[3 * i] = emitted[i].x;
+        emission_[3 * i + 1] = emitted[i].y;
+        emission_[3 * i + 2] = emitted[i].z;
+    }
+    // The atomic counter hands out slots in a different order on every run; a total order
+    // makes the tree, and so the render, independent of that.
+    auto key = [](const HitPoint& h) {
+        return std::make_tuple(h.pixel, h.position.x, h.position.y, h.position.z, h.weight.x, h.weight.y, h.weight.z);
+    };
+    std::sort(hitPoints_.begin(), hitPoints_.end(), [&](const HitPoint& a, const HitPoint& b) { return key(a) < key(b); });
+    stats_.hitPoints = hitPoints_.size();
+}
+
+void Renderer::uploadHitPoints() {
+    cl::Context& context = opencl_.context();
+    tree_ = buildHitPointTree(hitPoints_);
+    states_.assign(hitPoints_.size(), HitPointState{});
+    for (HitPointState& s : states_) s.radius2 = float(settings_.initialRadius * settings_.initialRadius);
+    fluxOverRadius2_.assign(hitPoints_.size(), glm::dvec3(0));
+    hitPointBuffer_ = upload(context, hitPoints_);
+    stateBuffer_ = upload(context, states_, CL_MEM_READ_WRITE);
+    kdNodes_ = upload(context, tree_.nodes);
+    kdMaxRadius2_ = cl::Buffer(context, CL_MEM_READ_WRITE, tree_.nodes.size() * sizeof(float));
+    irradiance_ = upload(context, std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
+    refitTree();
+}
+
+void Renderer::refitTree() {
+    cl::CommandQueue& queue = opencl_.queue();
+    setArguments(refitLeavesKernel_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
+                 stateBuffer_, radius2Table_, cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b);
+    launch(queue, refitLeavesKernel_, tree_.leafCount());
+    for (int level = tree_.depth - 1; level >= 0; --level) {
+        setArguments(refitLevelKernel_, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
+        launch(queue, refitLevelKernel_, size_t(1) << level);
+    }
+}
+
+void Renderer::sampleDirectLight(int samples) {
+    for (int s = 0; s < samples; ++s) {
+        setArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
+                     cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
+        launch(opencl_.queue(), directKernel_, hitPoints_.size());
+        ++directSamples_;
+    }
+}
+
+void Renderer::readStates() {
+    if (!states_.empty())
+        opencl_.queue().enqueueReadBuffer(stateBuffer_, CL_TRUE, 0, states_.size() * sizeof(HitPointState), states_.data());
+}
+
+uint64_t Renderer::step(uint64_t photons) {
+    photons = std::min({photons, settings_.photons - std::min(settings_.photons, photonsEmitted_), uint64_t(1) << 31});
+    if (photons == 0) return 0;
+    auto start = Clock::now();
+    cl::CommandQueue& queue = opencl_.queue();
+    if (!hitPoints_.empty()) {
+        setArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+                     hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
+                     cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
+                     cl_ulong(photonsEmitted_), cl_uint(photons));
+        launch(queue, photonKernel_, photons);
+        if (settings_.update == UpdateRule::PerPhoton) {
+            // Float sums are drained into double every batch so 10^9 small additions keep
+            // their digits (PPM-MATH.md, "Where float32 breaks").
+            readStates();
+            for (size_t i = 0; i < states_.size(); ++i)
+                fluxOverRadius2_[i] += glm::dvec3(states_[i].batchFlux.x, states_[i].batchFlux.y, states_[i].batchFlux.z);
+        }
+        setArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
+        launch(queue, endBatchKernel_, states_.size());
+        refitTree();
+        if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
+            sampleDirectLight(settings_.directSamplesPerBatch);
+        if (settings_.update == UpdateRule::Batch) readStates();
+        queue.finish();
+    }
+    photonsEmitted_ += photons;
+    stats_.batches += 1;
+    stats_.photonPassSeconds += secondsSince(start);
+    return photons;
+}
+
+Image Renderer::snapshot() const {
+    Image image(scene_.camera.width, scene_.camera.height);
+    std::copy(emission_.begin(), emission_.end(), image.rgb.begin());
+    std::vector<float4> irradiance;
+    if (settings_.direct == DirectLight::Rays && !hitPoints_.empty()) {
+        irradiance.resize(hitPoints_.size());
+        opencl_.queue().enqueueReadBuffer(irradiance_, CL_TRUE, 0, irradiance.size() * sizeof(float4), irradiance.data());
+    }
+    double emitted = double(std::max<uint64_t>(1, photonsEmitted_));
+    for (size_t i = 0; i < hitPoints_.size(); ++i) {
+        const HitPoint& h = hitPoints_[i];
+        glm::dvec3 radiance(0);
+        if (photonsEmitted_ > 0) {
+            if (settings_.update == UpdateRule::PerPhoton) {
+                radiance = fluxOverRadius2_[i] / (M_PI * emitted);
+            } else {
+                const HitPointState& s = states_[i];
+                radiance = glm::dvec3(s.flux.x, s.flux.y, s.flux.z) / (M_PI * double(s.radius2) * emitted);
+            }
+        }
+        if (!irradiance.empty())
+            radiance += glm::dvec3(irradiance[i].x, irradiance[i].y, irradiance[i].z) / double(directSamples_);
+        float* pixel = &image.rgb[size_t(h.pixel) * 3];
+        pixel[0] += float(h.weight.x * radiance.x);
+        pixel[1] += float(h.weight.y * radiance.y);
+        pixel[2] += float(h.weight.z * radiance.z);
+    }
+    return image;
+}
+
+RenderStats Renderer::stats() const {
+    RenderStats stats = stats_;
+    stats.photonsEmitted = photonsEmitted_;
+    for (const HitPointState& s : states_) {
+        stats.maxPhotonsAtHitPoint = std::max<uint64_t>(stats.maxPhotonsAtHitPoint, s.count);
+        stats.photonsAccepted += s.count;
+    }
+    return stats;
+}
+
+} // namespace ppmcl

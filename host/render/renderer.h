@@ -1,0 +1,81 @@
+// The progressive driver: eye pass -> HitPoint kd-tree -> photon batches (each followed by
+// the shrink or drain and a tree refit) -> radiance. One API that the CLI, the bench, the
+// tuner and the tests all drive; none of them re-implements the loop.
+#pragma once
+#include <glm/glm.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "accel/bvh.h"
+#include "accel/kdtree.h"
+#include "device/opencl_context.h"
+#include "film/image.h"
+#include "render/radius_schedule.h"
+#include "scene/scene.h"
+
+namespace ppmcl {
+
+struct RenderStats {
+    std::string device;
+    double compileSeconds = 0;     // building the OpenCL program (cached by the driver later)
+    double eyePassSeconds = 0;     // eye rays, HitPoint sort and kd-tree, direct light setup
+    double photonPassSeconds = 0;  // photon batches, shrink, refit, direct samples
+    uint64_t hitPoints = 0;
+    uint64_t photonsEmitted = 0;
+    uint64_t maxPhotonsAtHitPoint = 0;
+    uint64_t photonsAccepted = 0; // sum over HitPoints of photons received
+    uint64_t batches = 0;
+    double photonsPerSecond() const { return photonPassSeconds > 0 ? photonsEmitted / photonPassSeconds : 0; }
+};
+
+class Renderer {
+public:
+    Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl);
+
+    // Compiles the kernels, runs the eye pass and builds the HitPoint tree.
+    void begin();
+    // Traces one batch of min(photons, remaining) photons; returns how many were emitted.
+    uint64_t step(uint64_t photons);
+    bool finished() const { return photonsEmitted_ >= settings_.photons; }
+
+    // The current estimate: a valid image after any number of batches.
+    Image snapshot() const;
+    RenderStats stats() const;
+
+    const std::vector<HitPoint>& hitPoints() const { return hitPoints_; }
+    const std::vector<HitPointState>& hitPointStates() const { return states_; }
+    const RenderSettings& settings() const { return settings_; }
+
+private:
+    void eyePass();
+    void uploadHitPoints();
+    void refitTree();
+    void sampleDirectLight(int samples);
+    void readStates();
+
+    const Scene& scene_;
+    RenderSettings settings_;
+    OpenClContext& opencl_;
+    cl::Program program_;
+    cl::Kernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_;
+
+    Bvh bvh_;
+    HitPointTree tree_;
+    RadiusSchedule schedule_;
+    std::vector<HitPoint> hitPoints_;
+    std::vector<HitPointState> states_;
+    std::vector<glm::dvec3> fluxOverRadius2_; // per-photon rule: u = tau / R^2, drained per batch
+    std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
+    int directSamples_ = 0;
+
+    cl::Buffer primitives_, bvhNodes_, materials_, lights_, camera_;
+    cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, irradiance_;
+
+    uint64_t photonsEmitted_ = 0;
+    RenderStats stats_;
+};
+
+} // namespace ppmcl

@@ -1,0 +1,83 @@
+#include "scene/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ppmcl {
+
+const char* toString(UpdateRule rule) { return rule == UpdateRule::PerPhoton ? "photon" : "batch"; }
+const char* toString(CountingRule rule) { return rule == CountingRule::Alpha ? "alpha" : "unit"; }
+const char* toString(DirectLight mode) { return mode == DirectLight::Photons ? "photons" : "rays"; }
+
+bool Scene::hasPrimitive(int type) const {
+    return std::any_of(primitives.begin(), primitives.end(), [&](const Primitive& p) { return p.type == type; });
+}
+bool Scene::hasMaterial(int type) const {
+    // Only materials some primitive uses count: an unused glass needs no glass code.
+    return std::any_of(primitives.begin(), primitives.end(),
+                       [&](const Primitive& p) { return materials[p.material].type == type; });
+}
+bool Scene::hasLight(int type) const {
+    return std::any_of(lights.begin(), lights.end(), [&](const Light& l) { return l.type == type; });
+}
+int Scene::triangleCount() const {
+    return (int)std::count_if(primitives.begin(), primitives.end(),
+                              [](const Primitive& p) { return p.type == PRIMITIVE_TRIANGLE; });
+}
+
+static float4 toFloat4(glm::vec3 v, float w = 0) { return float4{v.x, v.y, v.z, w}; }
+
+Camera makeCamera(const CameraSpec& spec) {
+    glm::vec3 forward = glm::normalize(spec.lookAt - spec.eye);
+    glm::vec3 right = glm::normalize(glm::cross(forward, spec.up));
+    glm::vec3 up = glm::cross(right, forward);
+    float tanHalf = std::tan(glm::radians(spec.fovY) * 0.5f);
+    float aspect = float(spec.width) / float(spec.height);
+    Camera camera{};
+    camera.eye = toFloat4(spec.eye);
+    camera.forward = toFloat4(forward);
+    camera.right = toFloat4(right * (tanHalf * aspect));
+    camera.up = toFloat4(up * tanHalf);
+    camera.width = spec.width;
+    camera.height = spec.height;
+    return camera;
+}
+
+void finalizeScene(Scene& scene) {
+    // A light without power emits no photon; keeping it would only give it probability 0.
+    scene.lights.erase(std::remove_if(scene.lights.begin(), scene.lights.end(),
+                                      [](const Light& l) { return l.power.x + l.power.y + l.power.z <= 0; }),
+                       scene.lights.end());
+    double total = 0;
+    for (const Light& light : scene.lights) total += (light.power.x + light.power.y + light.power.z) / 3.0;
+    double cumulative = 0;
+    for (Light& light : scene.lights) {
+        double share = (light.power.x + light.power.y + light.power.z) / 3.0 / total;
+        cumulative += share;
+        light.selectProbability = float(share);
+        light.selectCdf = float(cumulative);
+    }
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    auto grow = [&](glm::vec3 p) { lo = glm::min(lo, p); hi = glm::max(hi, p); };
+    for (const Primitive& p : scene.primitives) {
+        glm::vec3 a(p.a.x, p.a.y, p.a.z);
+        if (p.type == PRIMITIVE_SPHERE) {
+            grow(a - glm::vec3(p.a.w));
+            grow(a + glm::vec3(p.a.w));
+        } else {
+            glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
+            grow(a); grow(a + e1); grow(a + e2);
+            if (p.type == PRIMITIVE_QUAD) grow(a + e1 + e2);
+        }
+    }
+    for (const Light& l : scene.lights) {
+        glm::vec3 c(l.position.x, l.position.y, l.position.z);
+        float r = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;
+        grow(c - glm::vec3(r));
+        grow(c + glm::vec3(r));
+    }
+    scene.boundsLo = lo;
+    scene.boundsHi = hi;
+}
+
+} // namespace ppmcl

@@ -1,0 +1,74 @@
+// The scene model: what a scene file describes, already in the layout the device reads.
+// Everything here has been validated by the loader; nothing downstream re-checks input.
+#pragma once
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "kernels/shared/types.h"
+
+namespace ppmcl {
+
+// Bad input: names the file and the field, and says what was expected (exit code 2).
+class SceneError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+enum class UpdateRule { PerPhoton, Batch };
+enum class CountingRule { Alpha, Unit };
+enum class DirectLight { Photons, Rays };
+
+const char* toString(UpdateRule rule);
+const char* toString(CountingRule rule);
+const char* toString(DirectLight mode);
+
+struct RenderSettings {
+    uint64_t photons = 10'000'000;
+    double alpha = 0.5;
+    double initialRadius = 0.5;
+    int maxDepth = 10;
+    uint64_t batch = 1'000'000;
+    uint64_t seed = 1;
+    UpdateRule update = UpdateRule::PerPhoton;
+    CountingRule counting = CountingRule::Unit;
+    DirectLight direct = DirectLight::Photons;
+    double timeLimitSeconds = 0; // 0: no limit
+    int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
+};
+
+struct CameraSpec {
+    glm::vec3 eye{0, 0, 0}, lookAt{0, 0, -1}, up{0, 1, 0};
+    float fovY = 40;
+    int width = 640, height = 480;
+};
+
+struct Scene {
+    std::string path; // the file it came from, for messages
+    CameraSpec camera;
+    std::vector<std::string> materialNames;
+    std::vector<Material> materials;
+    std::vector<Primitive> primitives;
+    std::vector<Light> lights; // selectCdf/selectProbability filled in by the loader
+    RenderSettings render;
+
+    glm::vec3 boundsLo{0}, boundsHi{0}; // of all geometry and lights
+    float extent() const { return glm::length(boundsHi - boundsLo); }
+
+    bool hasPrimitive(int type) const;
+    bool hasMaterial(int type) const;
+    bool hasLight(int type) const;
+    int triangleCount() const;
+};
+
+// The device's view of the pinhole camera: rays through pixel centres, row 0 at the top,
+// right = normalize(forward x up), so world +x is on the image's right when looking down -z.
+Camera makeCamera(const CameraSpec& spec);
+
+// Light selection probabilities in proportion to mean power over RGB; recomputes bounds.
+void finalizeScene(Scene& scene);
+
+} // namespace ppmcl

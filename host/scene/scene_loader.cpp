@@ -1,0 +1,315 @@
+#include "scene/scene_loader.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace ppmcl {
+namespace {
+
+using nlohmann::json;
+
+std::string describe(const json& value) {
+    std::string text = value.dump();
+    return text.size() > 60 ? text.substr(0, 57) + "..." : text;
+}
+
+// A JSON object together with where it sits, so every error can name file and field.
+class Field {
+public:
+    Field(const json& value, std::string path, const std::string& file)
+        : value_(value), path_(std::move(path)), file_(file) {}
+
+    [[noreturn]] void fail(const std::string& expected) const {
+        throw SceneError(file_ + ": " + (path_.empty() ? "(top level)" : path_) + ": expected " +
+                         expected + ", got " + describe(value_));
+    }
+    [[noreturn]] void failMissing(const char* key, const std::string& expected) const {
+        throw SceneError(file_ + ": " + child(key) + ": missing; expected " + expected);
+    }
+
+    const json& value() const { return value_; }
+    const std::string& path() const { return path_; }
+    bool has(const char* key) const { return value_.contains(key); }
+
+    Field operator[](const char* key) const { return Field(value_.at(key), child(key), file_); }
+    Field at(size_t index) const {
+        return Field(value_.at(index), path_ + "[" + std::to_string(index) + "]", file_);
+    }
+
+    const Field& requireObject(std::initializer_list<const char*> allowed) const {
+        if (!value_.is_object()) fail("an object");
+        for (auto it = value_.begin(); it != value_.end(); ++it) {
+            bool known = false;
+            for (const char* key : allowed) known |= it.key() == key;
+            if (!known) {
+                std::string list;
+                for (const char* key : allowed) list += std::string(list.empty() ? "" : ", ") + key;
+                throw SceneError(file_ + ": " + child(it.key().c_str()) + ": unknown field; expected one of " + list);
+            }
+        }
+        return *this;
+    }
+
+    double number(double lo, double hi, bool openLo, bool openHi) const {
+        if (!value_.is_number()) fail("a number");
+        double x = value_.get<double>();
+        if (!std::isfinite(x)) fail("a finite number");
+        bool below = openLo ? x <= lo : x < lo;
+        bool above = openHi ? x >= hi : x > hi;
+        if (below || above) {
+            std::ostringstream range;
+            range << "a number in " << (openLo ? "(" : "[") << lo << ", " << hi << (openHi ? ")" : "]");
+            fail(range.str());
+        }
+        return x;
+    }
+    double positive() const {
+        if (!value_.is_number()) fail("a number > 0");
+        double x = value_.get<double>();
+        if (!std::isfinite(x) || x <= 0) fail("a finite number > 0");
+        return x;
+    }
+    uint64_t count(uint64_t lo, uint64_t hi) const {
+        if (!value_.is_number_integer() && !(value_.is_number_float() && std::floor(value_.get<double>()) == value_.get<double>()))
+            fail("an integer");
+        double x = value_.get<double>();
+        if (x < double(lo) || x > double(hi))
+            fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return value_.is_number_unsigned() ? value_.get<uint64_t>() : uint64_t(x);
+    }
+    glm::vec3 vec3() const {
+        if (!value_.is_array() || value_.size() != 3) fail("an array of 3 numbers");
+        glm::vec3 v;
+        for (int i = 0; i < 3; ++i) {
+            if (!value_[i].is_number() || !std::isfinite(value_[i].get<double>()))
+                fail("an array of 3 finite numbers");
+            v[i] = value_[i].get<float>();
+        }
+        return v;
+    }
+    glm::vec3 color(double hi) const { // each component in [0, hi]
+        glm::vec3 c = vec3();
+        for (int i = 0; i < 3; ++i)
+            if (c[i] < 0 || c[i] > hi)
+                fail(std::isinf(hi) ? "3 components >= 0" : "3 components in [0, " + std::to_string(int(hi)) + "]");
+        return c;
+    }
+    std::string string() const {
+        if (!value_.is_string()) fail("a string");
+        return value_.get<std::string>();
+    }
+
+private:
+    std::string child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+    const json& value_;
+    std::string path_;
+    const std::string& file_;
+};
+
+float4 toFloat4(glm::vec3 v, float w = 0) { return float4{v.x, v.y, v.z, w}; }
+
+void parseCamera(const Field& camera, CameraSpec& spec) {
+    camera.requireObject({"eye", "look_at", "up", "fov_y", "width", "height"});
+    for (const char* key : {"eye", "look_at", "fov_y"})
+        if (!camera.has(key)) camera.failMissing(key, key == std::string("fov_y") ? "a number in (0, 180)" : "an array of 3 numbers");
+    spec.eye = camera["eye"].vec3();
+    spec.lookAt = camera["look_at"].vec3();
+    if (camera.has("up")) spec.up = camera["up"].vec3();
+    spec.fovY = float(camera["fov_y"].number(0, 180, true, true));
+    if (camera.has("width")) spec.width = int(camera["width"].count(1, 16384));
+    if (camera.has("height")) spec.height = int(camera["height"].count(1, 16384));
+    if (uint64_t(spec.width) * uint64_t(spec.height) > 64ull << 20)
+        camera["width"].fail("width * height at most 67108864 pixels");
+    glm::vec3 forward = spec.lookAt - spec.eye;
+    if (glm::length(forward) <= 1e-6f * std::max(1.0f, glm::length(spec.eye)))
+        camera["look_at"].fail("a point different from camera.eye");
+    if (glm::length(spec.up) == 0) camera["up"].fail("a non-zero vector");
+    float sine = glm::length(glm::cross(glm::normalize(forward), glm::normalize(spec.up)));
+    if (sine < 1e-4f) camera["up"].fail("a vector not parallel to the view direction");
+}
+
+void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index) {
+    if (!materials.value().is_object() || materials.value().empty())
+        materials.fail("an object of named materials");
+    for (auto it = materials.value().begin(); it != materials.value().end(); ++it) {
+        Field m = materials[it.key().c_str()];
+        if (!m.value().is_object()) m.fail("an object");
+        if (!m.has("type")) m.failMissing("type", "\"diffuse\", \"mirror\" or \"glass\"");
+        std::string type = m["type"].string();
+        Material material{};
+        if (type == "diffuse") {
+            m.requireObject({"type", "albedo"});
+            if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1]");
+            material.type = MATERIAL_DIFFUSE;
+            material.color = toFloat4(m["albedo"].color(1));
+        } else if (type == "mirror") {
+            m.requireObject({"type", "reflectance"});
+            material.type = MATERIAL_MIRROR;
+            material.color = toFloat4(m.has("reflectance") ? m["reflectance"].color(1) : glm::vec3(1));
+        } else if (type == "glass") {
+            m.requireObject({"type", "ior", "tint"});
+            material.type = MATERIAL_GLASS;
+            material.ior = m.has("ior") ? float(m["ior"].number(0, 10, true, false)) : 1.5f;
+            material.color = toFloat4(m.has("tint") ? m["tint"].color(1) : glm::vec3(1));
+        } else {
+            m["type"].fail("\"diffuse\", \"mirror\" or \"glass\"");
+        }
+        index[it.key()] = int(scene.materials.size());
+        scene.materialNames.push_back(it.key());
+        scene.materials.push_back(material);
+    }
+}
+
+void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials) {
+    if (!shapes.value().is_array() || shapes.value().empty()) shapes.fail("a non-empty array of shapes");
+    for (size_t i = 0; i < shapes.value().size(); ++i) {
+        Field s = shapes.at(i);
+        if (!s.value().is_object()) s.fail("an object");
+        if (!s.has("type")) s.failMissing("type", "\"sphere\", \"quad\" or \"mesh\"");
+        std::string type = s["type"].string();
+        if (!s.has("material")) s.failMissing("material", "the name of a material");
+        std::string name = s["material"].string();
+        auto found = materials.find(name);
+        if (found == materials.end()) s["material"].fail("the name of a material defined in \"materials\"");
+        Primitive p{};
+        p.material = found->second;
+        if (type == "sphere") {
+            s.requireObject({"type", "center", "radius", "material"});
+            if (!s.has("center")) s.failMissing("center", "an array of 3 numbers");
+            if (!s.has("radius")) s.failMissing("radius", "a number > 0");
+            p.type = PRIMITIVE_SPHERE;
+            p.a = toFloat4(s["center"].vec3(), float(s["radius"].positive()));
+            scene.primitives.push_back(p);
+        } else if (type == "quad") {
+            s.requireObject({"type", "corner", "edge1", "edge2", "material"});
+            for (const char* key : {"corner", "edge1", "edge2"})
+                if (!s.has(key)) s.failMissing(key, "an array of 3 numbers");
+            glm::vec3 e1 = s["edge1"].vec3(), e2 = s["edge2"].vec3();
+            float area = glm::length(glm::cross(e1, e2));
+            if (!(area > 1e-6f * glm::length(e1) * glm::length(e2)) || area == 0)
+                s["edge2"].fail("an edge not parallel to edge1 (the quad is degenerate)");
+            p.type = PRIMITIVE_QUAD;
+            p.a = toFloat4(s["corner"].vec3());
+            p.edge1 = toFloat4(e1);
+            p.edge2 = toFloat4(e2);
+            scene.primitives.push_back(p);
+        } else if (type == "mesh") {
+            s.requireObject({"type", "file", "material", "translate", "scale"});
+            if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
+            glm::vec3 translate = s.has("translate") ? s["translate"].vec3() : glm::vec3(0);
+            glm::vec3 scale(1);
+            if (s.has("scale")) {
+                if (s["scale"].value().is_array()) {
+                    scale = s["scale"].vec3();
+                    if (scale.x <= 0 || scale.y <= 0 || scale.z <= 0) s["scale"].fail("3 numbers > 0");
+                } else {
+                    scale = glm::vec3(float(s["scale"].positive()));
+                }
+            }
+            std::filesystem::path file = s["file"].string();
+            if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
+            loadMesh(scene, file.string(), s.path(), p.material, scale, translate);
+        } else {
+            s["type"].fail("\"sphere\", \"quad\" or \"mesh\"");
+        }
+    }
+}
+
+void parseLights(const Field& lights, Scene& scene) {
+    if (!lights.value().is_array() || lights.value().empty()) lights.fail("a non-empty array of lights");
+    double totalPower = 0;
+    for (size_t i = 0; i < lights.value().size(); ++i) {
+        Field l = lights.at(i);
+        if (!l.value().is_object()) l.fail("an object");
+        if (!l.has("type")) l.failMissing("type", "\"point\" or \"sphere\"");
+        std::string type = l["type"].string();
+        Light light{};
+        if (type == "point") {
+            l.requireObject({"type", "position", "intensity"});
+            if (!l.has("position")) l.failMissing("position", "an array of 3 numbers");
+            if (!l.has("intensity")) l.failMissing("intensity", "3 components >= 0 (W/sr)");
+            glm::vec3 intensity = l["intensity"].color(INFINITY);
+            light.type = LIGHT_POINT;
+            light.position = toFloat4(l["position"].vec3());
+            light.power = toFloat4(intensity * float(4 * M_PI));
+            light.radiance = toFloat4(intensity);
+        } else if (type == "sphere") {
+            l.requireObject({"type", "center", "radius", "power"});
+            if (!l.has("center")) l.failMissing("center", "an array of 3 numbers");
+            if (!l.has("radius")) l.failMissing("radius", "a number > 0");
+            if (!l.has("power")) l.failMissing("power", "3 components >= 0 (W)");
+            float radius = float(l["radius"].positive());
+            glm::vec3 power = l["power"].color(INFINITY);
+            light.type = LIGHT_SPHERE;
+            light.position = toFloat4(l["center"].vec3(), radius);
+            light.power = toFloat4(power);
+            // A Lambertian emitter of area A and power P has radiance P / (pi A).
+            light.radiance = toFloat4(power / float(M_PI * 4 * M_PI * double(radius) * radius));
+        } else {
+            l["type"].fail("\"point\" or \"sphere\"");
+        }
+        totalPower += light.power.x + light.power.y + light.power.z;
+        scene.lights.push_back(light);
+    }
+    if (!(totalPower > 0)) lights.fail("at least one light with power > 0");
+}
+
+void parseRender(const Field& r, RenderSettings& s) {
+    r.requireObject({"photons", "alpha", "initial_radius", "max_depth", "batch", "seed", "update",
+                     "counting", "direct"});
+    if (r.has("photons")) s.photons = r["photons"].count(1, uint64_t(1) << 50);
+    if (r.has("alpha")) s.alpha = r["alpha"].number(0, 1, true, true);
+    if (r.has("initial_radius")) s.initialRadius = r["initial_radius"].positive();
+    if (r.has("max_depth")) s.maxDepth = int(r["max_depth"].count(1, 32));
+    if (r.has("batch")) s.batch = r["batch"].count(1, uint64_t(1) << 28);
+    if (r.has("seed")) s.seed = r["seed"].count(0, UINT64_MAX);
+    auto choose = [&](const char* key, const char* a, const char* b) {
+        std::string v = r[key].string();
+        if (v != a && v != b) r[key].fail(std::string("\"") + a + "\" or \"" + b + "\"");
+        return v == a;
+    };
+    if (r.has("update")) s.update = choose("update", "photon", "batch") ? UpdateRule::PerPhoton : UpdateRule::Batch;
+    if (r.has("counting")) s.counting = choose("counting", "alpha", "unit") ? CountingRule::Alpha : CountingRule::Unit;
+    if (r.has("direct")) s.direct = choose("direct", "photons", "rays") ? DirectLight::Photons : DirectLight::Rays;
+}
+
+} // namespace
+
+Scene parseScene(const std::string& text, const std::string& path) {
+    json document;
+    try {
+        document = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw SceneError(path + ": not valid JSON: " + e.what());
+    }
+    Scene scene;
+    scene.path = path;
+    Field top(document, "", path);
+    top.requireObject({"camera", "materials", "shapes", "lights", "render"});
+    for (const char* key : {"camera", "materials", "shapes", "lights"})
+        if (!top.has(key)) top.failMissing(key, "an object or array as in docs/scene-format.md");
+    parseCamera(top["camera"], scene.camera);
+    std::map<std::string, int> materials;
+    parseMaterials(top["materials"], scene, materials);
+    parseShapes(top["shapes"], scene, materials);
+    parseLights(top["lights"], scene);
+    if (top.has("render")) parseRender(top["render"], scene.render);
+    finalizeScene(scene);
+    return scene;
+}
+
+Scene loadScene(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw SceneError(path + ": cannot open the scene file");
+    std::stringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw SceneError(path + ": cannot read the scene file");
+    return parseScene(text.str(), path);
+}
+
+} // namespace ppmcl

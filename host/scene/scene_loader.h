@@ -1,0 +1,18 @@
+// Scene files (JSON, docs/scene-format.md): parsed and checked field by field before any work.
+#pragma once
+#include <string>
+
+#include "scene/scene.h"
+
+namespace ppmcl {
+
+// Throws SceneError "FILE: FIELD: expected ..., got ..." for anything malformed or unphysical.
+Scene loadScene(const std::string& path);
+Scene parseScene(const std::string& text, const std::string& path);
+
+// Triangles of an OBJ mesh, scaled then translated, appended to scene.primitives.
+// Throws SceneError naming meshField and the mesh file.
+void loadMesh(Scene& scene, const std::string& file, const std::string& meshField,
+              int material, glm::vec3 scale, glm::vec3 translate);
+
+} // namespace ppmcl

@@ -1,0 +1,57 @@
+/* Between photon batches: the batch rule's shrink (thesis eqs. 3.2-3.3, one HitPoint per
+ * work-item), the per-photon rule's reset of its drained sums, and the kd-tree refit that
+ * makes every node carry the largest current radius below it. */
+#include "shared/estimator.h"
+#include "shared/types.h"
+
+__kernel void endBatch(__global HitPointState* states, uint hitPointCount, float alpha) {
+    uint i = get_global_id(0);
+    if (i >= hitPointCount) return;
+    __global HitPointState* state = states + i;
+#ifdef UPDATE_BATCH
+    uint m = state->batchCount;
+    if (m > 0) {
+#ifdef COUNTING_UNIT
+        float n = (float)state->count;
+#else
+        float n = alpha * (float)state->count;
+#endif
+        float ratio = batchShrinkRatio(n, (float)m, alpha);
+        state->radius2 *= ratio;
+        state->flux = (state->flux + state->batchFlux) * ratio;
+        state->count = saturatingAdd(state->count, m);
+    }
+    state->batchCount = 0;
+#endif
+    state->batchFlux = (float4)(0.0f);
+}
+
+inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table,
+                            uint tableSize, float scheduleA, float scheduleB) {
+#ifdef UPDATE_PER_PHOTON
+    return radius2AfterPhotons(state->count, radius2Table, tableSize, scheduleA, scheduleB);
+#else
+    return state->radius2;
+#endif
+}
+
+__kernel void refitLeaves(__global const KdNode* kdNodes, __global float* kdMaxRadius2,
+                          int firstLeaf, int leafCount, __global const HitPointState* states,
+                          __global const float* radius2Table, uint tableSize, float scheduleA,
+                          float scheduleB) {
+    int leaf = get_global_id(0);
+    if (leaf >= leafCount) return;
+    int node = firstLeaf + leaf;
+    float largest = -1.0f; /* an empty leaf is never entered */
+    for (int i = kdNodes[node].first; i < kdNodes[node].first + kdNodes[node].count; ++i)
+        largest = fmax(largest, currentRadius2(states + i, radius2Table, tableSize, scheduleA, scheduleB));
+    kdMaxRadius2[node] = largest;
+}
+
+/* One level of inner nodes, [firstNode, firstNode + nodeCount), from their children. */
+__kernel void refitLevel(__global float* kdMaxRadius2, int firstNode, int nodeCount) {
+    int index = get_global_id(0);
+    if (index >= nodeCount) return;
+    int node = firstNode + index;
+    kdMaxRadius2[node] = fmax(kdMaxRadius2[2 * node + 1], kdMaxRadius2[2 * node + 2]);
+}

@@ -1,0 +1,49 @@
+/* Direct light by shadow rays at the HitPoints (--direct rays): point lights exactly, sphere
+ * lights by one sample per call in the cone they subtend. Adds irradiance E into
+ * irradianceSum; the host divides by the number of calls and applies the HitPoint weight. */
+#include "shared/geometry.h"
+#include "shared/optics.h"
+
+__kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes,
+                          __global const Light* lights, int lightCount,
+                          __global const HitPoint* hitPoints, uint hitPointCount,
+                          __global float4* irradianceSum, ulong seed, ulong sampleIndex) {
+    uint i = get_global_id(0);
+    if (i >= hitPointCount) return;
+    float3 point = hitPoints[i].position.xyz;
+    float3 normal = hitPoints[i].normal.xyz;
+    float3 origin = point + normal * RAY_EPSILON;
+    Rng rng = rngCreate(seed ^ 0xD1EC7UL, sampleIndex * (ulong)hitPointCount + i);
+    float3 irradiance = (float3)(0.0f);
+    int unusedPrimitive;
+    for (int l = 0; l < lightCount; ++l) {
+        __global const Light* light = lights + l;
+        float3 toLight = light->position.xyz - origin;
+        float distance2 = dot(toLight, toLight);
+        float distance = sqrt(distance2);
+#ifdef HAS_SPHERE_LIGHTS
+        if (light->type == LIGHT_SPHERE) {
+            float radius = light->position.w;
+            if (distance <= radius) continue; /* inside the emitter: it is not seen from here */
+            float sinMax2 = radius * radius / distance2;
+            float cosMax = sqrt(fmax(0.0f, 1.0f - sinMax2));
+            float3 direction = sampleCone(toLight / distance, cosMax, rngNextFloat(&rng), rngNextFloat(&rng));
+            float cosine = dot(direction, normal);
+            if (cosine <= 0.0f) continue;
+            float tLight = intersectSphere(light->position.xyz, radius, origin, direction, 0.0f, NO_HIT);
+            if (tLight == NO_HIT) tLight = distance; /* grazing the rim in float */
+            if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
+                continue;
+            irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * (1.0f - cosMax));
+            continue;
+        }
+#endif
+        float3 direction = toLight / distance;
+        float cosine = dot(direction, normal);
+        if (cosine <= 0.0f) continue;
+        if (traceRay(nodes, primitives, origin, direction, 0.0f, distance, 1, &unusedPrimitive) != NO_HIT)
+            continue;
+        irradiance += light->radiance.xyz * (cosine / distance2);
+    }
+    irradianceSum[i] += (float4)(irradiance, 0.0f);
+}

@@ -1,0 +1,35 @@
+/* How one photon updates one HitPoint, under the rule the program was built for.
+ * Per-photon rule (UPDATE_PER_PHOTON, the thesis' M = 1): the photon claims the HitPoint's
+ * next count k -> k + 1 by compare-exchange, re-testing against R^2(k) after any lost race,
+ * so the result equals the sequential algorithm in the order the exchanges succeeded.
+ * Batch rule (Hachisuka's M photons per pass): radius fixed during the batch, sums only. */
+#ifndef PPMCL_HITPOINT_UPDATE_H
+#define PPMCL_HITPOINT_UPDATE_H
+
+#include "atomics.h"
+#include "shared/estimator.h"
+#include "shared/types.h"
+
+inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
+                           __global const float* radius2Table, uint tableSize,
+                           float scheduleA, float scheduleB) {
+#ifdef UPDATE_PER_PHOTON
+    volatile __global uint* count = (volatile __global uint*)&state->count;
+    for (;;) {
+        uint k = *count;
+        float radius2 = radius2AfterPhotons(k, radius2Table, tableSize, scheduleA, scheduleB);
+        if (distance2 > radius2) return;
+        /* A saturated count freezes the radius instead of wrapping to R0. */
+        if (k == COUNT_SATURATED || atomic_cmpxchg(count, k, k + 1) == k) {
+            atomicAddFloat3(&state->batchFlux, flux / radius2);
+            return;
+        }
+    }
+#else
+    if (distance2 > state->radius2) return;
+    atomic_inc((volatile __global uint*)&state->batchCount);
+    atomicAddFloat3(&state->batchFlux, flux);
+#endif
+}
+
+#endif

@@ -1,0 +1,114 @@
+/* Photon pass: one work-item traces one photon from a light (chosen in proportion to power)
+ * through mirrors, glass and diffuse bounces (Russian roulette, MAX_DEPTH interactions), and
+ * at every diffuse hit updates each HitPoint within its current radius. */
+#include "hitpoint_update.h"
+#include "shared/kdtree.h"
+#include "shared/optics.h"
+
+/* HitPoints receive only photons arriving on their side of the surface. */
+#define NORMAL_COSINE_MIN 1e-3f
+
+inline void emitPhoton(__global const Light* lights, int lightCount, Rng* rng,
+                       float3* origin, float3* direction, float3* flux) {
+    float choice = rngNextFloat(rng);
+    int index = lightCount - 1;
+    for (int i = 0; i < lightCount - 1; ++i) {
+        if (choice < lights[i].selectCdf) { index = i; break; }
+    }
+    __global const Light* light = lights + index;
+    *flux = light->power.xyz / light->selectProbability;
+    float u1 = rngNextFloat(rng), u2 = rngNextFloat(rng);
+#ifdef HAS_SPHERE_LIGHTS
+    if (light->type == LIGHT_SPHERE) {
+        /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter. */
+        float3 normal = sampleUniformSphere(u1, u2);
+        *origin = light->position.xyz + normal * (light->position.w + RAY_EPSILON);
+        *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
+        return;
+    }
+#endif
+    *origin = light->position.xyz;
+    *direction = sampleUniformSphere(u1, u2);
+}
+
+inline void depositPhoton(float3 point, float3 facing, float3 flux,
+                          __global const HitPoint* hitPoints, __global HitPointState* states,
+                          __global const KdNode* kdNodes, __global const float* kdMaxRadius2,
+                          int kdFirstLeaf, __global const float* radius2Table, uint tableSize,
+                          float scheduleA, float scheduleB) {
+    for (int leaf = kdFindLeaf(0, point, kdNodes, kdMaxRadius2, kdFirstLeaf); leaf >= 0;
+         leaf = kdFindLeaf(kdSkipSubtree(leaf), point, kdNodes, kdMaxRadius2, kdFirstLeaf)) {
+        int end = kdNodes[leaf].first + kdNodes[leaf].count;
+        for (int i = kdNodes[leaf].first; i < end; ++i) {
+            float3 offset = point - hitPoints[i].position.xyz;
+            if (dot(hitPoints[i].normal.xyz, facing) <= NORMAL_COSINE_MIN) continue;
+            updateHitPoint(states + i, dot(offset, offset), flux, radius2Table, tableSize,
+                           scheduleA, scheduleB);
+        }
+    }
+}
+
+__kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
+                           __global const Material* materials, __global const Light* lights,
+                           int lightCount, __global const HitPoint* hitPoints,
+                           __global HitPointState* states, __global const KdNode* kdNodes,
+                           __global const float* kdMaxRadius2, int kdFirstLeaf,
+                           __global const float* radius2Table, uint tableSize, float scheduleA,
+                           float scheduleB, ulong seed, ulong firstPhoton, uint photonCount) {
+    uint id = get_global_id(0);
+    if (id >= photonCount) return;
+    Rng rng = rngCreate(seed, firstPhoton + id);
+    float3 origin, direction, flux;
+    emitPhoton(lights, lightCount, &rng, &origin, &direction, &flux);
+
+    for (int depth = 0; depth < MAX_DEPTH; ++depth) {
+        int primitiveIndex;
+        float t = traceRay(nodes, primitives, origin, direction, RAY_EPSILON * 0.01f, NO_HIT, 0,
+                           &primitiveIndex);
+        if (t == NO_HIT) return;
+        __global const Primitive* primitive = primitives + primitiveIndex;
+        __global const Material* material = materials + primitive->material;
+        float3 point = origin + direction * t;
+        float3 normal = primitiveNormal(primitive, point);
+        int entering = dot(direction, normal) < 0.0f;
+        float3 facing = entering ? normal : -normal;
+        float3 color = material->color.xyz;
+
+        if (material->type == MATERIAL_DIFFUSE) {
+#ifdef DIRECT_BY_RAYS
+            /* Light straight from a light source is sampled by shadow rays instead. */
+            if (depth > 0)
+#endif
+                depositPhoton(point, facing, flux, hitPoints, states, kdNodes, kdMaxRadius2,
+                              kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
+            float survival = fmax(color.x, fmax(color.y, color.z));
+            if (rngNextFloat(&rng) >= survival) return;
+            flux *= color / survival;
+            origin = point + facing * RAY_EPSILON;
+            direction = sampleCosineHemisphere(facing, rngNextFloat(&rng), rngNextFloat(&rng));
+            continue;
+        }
+#ifdef HAS_MIRROR
+        if (material->type == MATERIAL_MIRROR) {
+            flux *= color;
+            origin = point + facing * RAY_EPSILON;
+            direction = reflectDirection(direction, facing);
+            continue;
+        }
+#endif
+#ifdef HAS_GLASS
+        /* Reflect or refract with the Fresnel probabilities, so the flux keeps its size. */
+        float eta = entering ? 1.0f / material->ior : material->ior;
+        float cosIncident = -dot(direction, facing), cosTransmitted;
+        float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
+        if (rngNextFloat(&rng) < reflectance) {
+            origin = point + facing * RAY_EPSILON;
+            direction = reflectDirection(direction, facing);
+        } else {
+            origin = point - facing * RAY_EPSILON;
+            direction = refractDirection(direction, facing, eta, cosIncident, cosTransmitted);
+            flux *= color;
+        }
+#endif
+    }
+}

@@ -1,0 +1,40 @@
+/* The progressive radiance estimator of PPM-MATH.md (thesis eqs. 3.2-3.4), in the forms
+ * that stay exact in float32. Shared by the kernels and the host. */
+#ifndef PPMCL_ESTIMATOR_H
+#define PPMCL_ESTIMATOR_H
+
+#include "portable.h"
+
+#define COUNT_SATURATED 0xFFFFFFFFu
+
+/* Per-photon rule (M = 1). After k accepted photons
+ *     R^2(k) / R0^2 = Gamma(k + a) Gamma(b) / (Gamma(a) Gamma(k + b)),
+ * with (a, b) = (alpha, 1) for unit counting (N += 1) and (1, 1/alpha) for alpha counting
+ * (N += alpha). The host tabulates R^2(k) exactly (long double) for k < tableSize; beyond it,
+ * the ratio to the last entry follows from the asymptotic series
+ *     ln Gamma(z + a) - ln Gamma(z + b) = (a - b) ln z + (B2(a) - B2(b)) / 2z
+ *                                          - (B3(a) - B3(b)) / 6z^2 + O(z^-3),
+ * whose differences are formed directly so nothing cancels and nothing is multiplied k times.
+ * This never rounds the ratio to 1, which (N + alpha)/(N + 1) in float does near N ~ 1e7. */
+INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, uint tableSize, float a, float b) {
+    if (k < tableSize) return table[k];
+    float last = (float)(tableSize - 1);
+    float z = (float)k;
+    /* (a - b) ln(z / last) is taken in one log so its relative accuracy holds for any z. */
+    float b2 = (a * a - a) - (b * b - b);
+    float b3 = (a * a * a - 1.5f * a * a + 0.5f * a) - (b * b * b - 1.5f * b * b + 0.5f * b);
+    float tail = (a - b) * log(z / last) + 0.5f * b2 * (1.0f / z - 1.0f / last) -
+                 (b3 / 6.0f) * (1.0f / (z * z) - 1.0f / (last * last));
+    return table[tableSize - 1] * exp(tail);
+}
+
+/* Batch rule (Hachisuka 2008): M photons arrived at a HitPoint whose count is N.
+ * ratio = (N + alpha M) / (N + M), written as 1 - (1 - alpha) M / (N + M) so it does not
+ * round to 1 while (1 - alpha) M / (N + M) is still representable. */
+INLINE float batchShrinkRatio(float n, float m, float alpha) {
+    return 1.0f - (1.0f - alpha) * m / (n + m);
+}
+
+INLINE uint saturatingAdd(uint a, uint b) { return a > COUNT_SATURATED - b ? COUNT_SATURATED : a + b; }
+
+#endif

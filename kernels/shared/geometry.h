@@ -1,0 +1,132 @@
+/* Ray-primitive intersection and scene BVH traversal, shared by the eye, photon and direct
+ * passes (and by host tests). Rays have unit directions; hits closer than tMin are ignored,
+ * which with origins offset along the normal keeps rays off the surface they leave. */
+#ifndef PPMCL_GEOMETRY_H
+#define PPMCL_GEOMETRY_H
+
+#include "types.h"
+
+#define NO_HIT 1e30f
+#define BVH_STACK_SIZE 64
+
+/* Sphere: the distance is computed from the chord's midpoint (Hearn-Baker form, as in
+ * pbrt-v4 and Ray Tracing Gems ch. 7), which stays accurate for rays starting far away. */
+INLINE float intersectSphere(float3 center, float radius, float3 origin, float3 direction,
+                             float tMin, float tMax) {
+    float3 toOrigin = origin - center;
+    float b = dot(toOrigin, direction);
+    float3 chord = toOrigin - direction * b;
+    float discriminant = radius * radius - dot(chord, chord);
+    if (discriminant < 0.0f) return NO_HIT;
+    float root = sqrt(discriminant);
+    float q = b > 0.0f ? -b - root : -b + root;
+    float c = dot(toOrigin, toOrigin) - radius * radius;
+    float t0 = q != 0.0f ? c / q : 0.0f;
+    float t1 = q;
+    float near = fmin(t0, t1), far = fmax(t0, t1);
+    if (near > tMin && near < tMax) return near;
+    if (far > tMin && far < tMax) return far;
+    return NO_HIT;
+}
+
+/* Moller-Trumbore on (corner, edge1, edge2); `triangle` selects u + v <= 1 over u, v <= 1. */
+INLINE float intersectParallelogram(float3 corner, float3 edge1, float3 edge2, int triangle,
+                                    float3 origin, float3 direction, float tMin, float tMax) {
+    float3 p = cross(direction, edge2);
+    float determinant = dot(edge1, p);
+    if (determinant == 0.0f) return NO_HIT;
+    float inverse = 1.0f / determinant;
+    float3 s = origin - corner;
+    float u = dot(s, p) * inverse;
+    if (u < 0.0f || u > 1.0f) return NO_HIT;
+    float3 q = cross(s, edge1);
+    float v = dot(direction, q) * inverse;
+    if (v < 0.0f || (triangle ? u + v > 1.0f : v > 1.0f)) return NO_HIT;
+    float t = dot(edge2, q) * inverse;
+    return (t > tMin && t < tMax) ? t : NO_HIT;
+}
+
+INLINE float intersectPrimitive(GLOBAL const Primitive* primitive, float3 origin,
+                                float3 direction, float tMin, float tMax) {
+#if !defined(__OPENCL_VERSION__) || defined(HAS_SPHERES)
+    if (primitive->type == PRIMITIVE_SPHERE)
+        return intersectSphere(XYZ(primitive->a), primitive->a.w, origin, direction, tMin, tMax);
+#endif
+#if !defined(__OPENCL_VERSION__) || defined(HAS_PARALLELOGRAMS)
+    return intersectParallelogram(XYZ(primitive->a), XYZ(primitive->edge1),
+                                  XYZ(primitive->edge2), primitive->type == PRIMITIVE_TRIANGLE,
+                                  origin, direction, tMin, tMax);
+#else
+    return NO_HIT;
+#endif
+}
+
+/* Outward geometric normal (not yet turned toward the ray). */
+INLINE float3 primitiveNormal(GLOBAL const Primitive* primitive, float3 point) {
+    if (primitive->type == PRIMITIVE_SPHERE) return normalize(point - XYZ(primitive->a));
+    return normalize(cross(XYZ(primitive->edge1), XYZ(primitive->edge2)));
+}
+
+/* Slab test; returns the entry distance or NO_HIT. Infinite inverse components from axis
+ * aligned rays are handled by IEEE arithmetic. */
+INLINE float intersectBox(const GLOBAL float* lo, const GLOBAL float* hi, float3 origin,
+                          float3 inverseDirection, float tMax) {
+    float tx0 = (lo[0] - origin.x) * inverseDirection.x, tx1 = (hi[0] - origin.x) * inverseDirection.x;
+    float ty0 = (lo[1] - origin.y) * inverseDirection.y, ty1 = (hi[1] - origin.y) * inverseDirection.y;
+    float tz0 = (lo[2] - origin.z) * inverseDirection.z, tz1 = (hi[2] - origin.z) * inverseDirection.z;
+    float enter = fmax(fmax(fmin(tx0, tx1), fmin(ty0, ty1)), fmax(fmin(tz0, tz1), 0.0f));
+    float leave = fmin(fmin(fmax(tx0, tx1), fmax(ty0, ty1)), fmin(fmax(tz0, tz1), tMax));
+    return enter <= leave ? enter : NO_HIT;
+}
+
+/* Closest hit along the ray; returns t (NO_HIT if none) and the primitive index.
+ * With `anyHit` it stops at the first hit closer than tMax (shadow rays). */
+INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primitives,
+                      float3 origin, float3 direction, float tMin, float tMax, int anyHit,
+                      int* hitPrimitive) {
+    float3 inverseDirection = MAKE_FLOAT3(1.0f / direction.x, 1.0f / direction.y, 1.0f / direction.z);
+    int stack[BVH_STACK_SIZE];
+    int stackSize = 0;
+    int node = 0;
+    float closest = tMax;
+    *hitPrimitive = -1;
+    for (;;) {
+        GLOBAL const BvhNode* current = nodes + node;
+        if (intersectBox(current->lo, current->hi, origin, inverseDirection, closest) != NO_HIT) {
+            if (current->count > 0) {
+                for (int i = current->next; i < current->next + current->count; ++i) {
+                    float t = intersectPrimitive(primitives + i, origin, direction, tMin, closest);
+                    if (t < closest) {
+                        closest = t;
+                        *hitPrimitive = i;
+                        if (anyHit) return t;
+                    }
+                }
+            } else {
+                /* Visit the child nearer along the ray first. */
+                int axis = direction.x * direction.x > direction.y * direction.y
+                               ? (direction.x * direction.x > direction.z * direction.z ? 0 : 2)
+                               : (direction.y * direction.y > direction.z * direction.z ? 1 : 2);
+                float component = axis == 0 ? direction.x : (axis == 1 ? direction.y : direction.z);
+                int nearChild = node + 1, farChild = current->next;
+                if (component < 0.0f) { int swap = nearChild; nearChild = farChild; farChild = swap; }
+                if (stackSize < BVH_STACK_SIZE) stack[stackSize++] = farChild;
+                node = nearChild;
+                continue;
+            }
+        }
+        if (stackSize == 0) break;
+        node = stack[--stackSize];
+    }
+    return *hitPrimitive >= 0 ? closest : NO_HIT;
+}
+
+/* Squared distance from a point to an axis-aligned box (0 inside). */
+INLINE float pointBoxDistance2(float3 p, const GLOBAL float* lo, const GLOBAL float* hi) {
+    float dx = fmax(fmax(lo[0] - p.x, p.x - hi[0]), 0.0f);
+    float dy = fmax(fmax(lo[1] - p.y, p.y - hi[1]), 0.0f);
+    float dz = fmax(fmax(lo[2] - p.z, p.z - hi[2]), 0.0f);
+    return dx * dx + dy * dy + dz * dz;
+}
+
+#endif

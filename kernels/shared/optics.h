@@ -1,0 +1,100 @@
+/* Specular optics and direction sampling, shared by the eye and photon passes. */
+#ifndef PPMCL_OPTICS_H
+#define PPMCL_OPTICS_H
+
+#include "portable.h"
+
+#define PI_F 3.14159265358979323846f
+
+INLINE float3 reflectDirection(float3 direction, float3 normal) {
+    return direction - normal * (2.0f * dot(direction, normal));
+}
+
+/* Unpolarised Fresnel reflectance of a smooth dielectric. cosIncident >= 0 is measured on
+ * the side the light comes from, eta = n_incident / n_transmitted. Returns 1 for total
+ * internal reflection and writes cos of the transmitted angle otherwise. */
+INLINE float fresnelDielectric(float cosIncident, float eta, float* cosTransmitted) {
+    float sin2Transmitted = eta * eta * fmax(0.0f, 1.0f - cosIncident * cosIncident);
+    if (sin2Transmitted >= 1.0f) {
+        *cosTransmitted = 0.0f;
+        return 1.0f;
+    }
+    float cosT = sqrt(1.0f - sin2Transmitted);
+    *cosTransmitted = cosT;
+    float parallel = (cosIncident - eta * cosT) / (cosIncident + eta * cosT);
+    float perpendicular = (eta * cosIncident - cosT) / (eta * cosIncident + cosT);
+    return 0.5f * (parallel * parallel + perpendicular * perpendicular);
+}
+
+/* Snell refraction; `normal` faces the incident side, cosIncident = -dot(direction, normal). */
+INLINE float3 refractDirection(float3 direction, float3 normal, float eta, float cosIncident,
+                               float cosTransmitted) {
+    return normalize(direction * eta + normal * (eta * cosIncident - cosTransmitted));
+}
+
+/* Any orthonormal pair completing n (Duff et al. 2017, branchless and robust). */
+INLINE void orthonormalBasis(float3 n, float3* tangent, float3* bitangent) {
+    float sign = n.z >= 0.0f ? 1.0f : -1.0f;
+    float a = -1.0f / (sign + n.z);
+    float b = n.x * n.y * a;
+    *tangent = MAKE_FLOAT3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    *bitangent = MAKE_FLOAT3(b, sign + n.y * n.y * a, -n.y);
+}
+
+INLINE float3 sampleCosineHemisphere(float3 normal, float u1, float u2) {
+    float radius = sqrt(u1), phi = 2.0f * PI_F * u2;
+    float3 tangent, bitangent;
+    orthonormalBasis(normal, &tangent, &bitangent);
+    return normalize(tangent * (radius * cos(phi)) + bitangent * (radius * sin(phi)) +
+                     normal * sqrt(fmax(0.0f, 1.0f - u1)));
+}
+
+INLINE float3 sampleUniformSphere(float u1, float u2) {
+    float z = 1.0f - 2.0f * u1;
+    float r = sqrt(fmax(0.0f, 1.0f - z * z));
+    float phi = 2.0f * PI_F * u2;
+    return MAKE_FLOAT3(r * cos(phi), r * sin(phi), z);
+}
+
+/* Uniform direction in the cone of half-angle acos(cosMax) around axis; pdf 1/(2 pi (1-cosMax)). */
+INLINE float3 sampleCone(float3 axis, float cosMax, float u1, float u2) {
+    float cosTheta = 1.0f - u1 * (1.0f - cosMax);
+    float sinTheta = sqrt(fmax(0.0f, 1.0f - cosTheta * cosTheta));
+    float phi = 2.0f * PI_F * u2;
+    float3 tangent, bitangent;
+    orthonormalBasis(axis, &tangent, &bitangent);
+    return normalize(tangent * (sinTheta * cos(phi)) + bitangent * (sinTheta * sin(phi)) +
+                     axis * cosTheta);
+}
+
+/* PCG32 (O'Neill 2014) seeded by a SplitMix64 hash of (seed, stream), so photon i of a render
+ * gets the same random numbers whatever the batch size or the device. */
+typedef struct {
+    ulong state;
+} Rng;
+
+INLINE ulong splitMix64(ulong x) {
+    x += 0x9E3779B97F4A7C15UL;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9UL;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBUL;
+    return x ^ (x >> 31);
+}
+
+INLINE Rng rngCreate(ulong seed, ulong stream) {
+    Rng rng;
+    rng.state = splitMix64(seed ^ splitMix64(stream));
+    return rng;
+}
+
+INLINE uint rngNextUint(Rng* rng) {
+    ulong old = rng->state;
+    rng->state = old * 6364136223846793005UL + 1442695040888963407UL;
+    uint shifted = (uint)(((old >> 18) ^ old) >> 27);
+    uint rotation = (uint)(old >> 59);
+    return (shifted >> rotation) | (shifted << ((32u - rotation) & 31u));
+}
+
+/* Uniform in [0, 1): 24 random bits, so 1.0f is never returned. */
+INLINE float rngNextFloat(Rng* rng) { return (float)(rngNextUint(rng) >> 8) * (1.0f / 16777216.0f); }
+
+#endif

@@ -1,0 +1,100 @@
+/* The data that crosses between host and device: one definition, used by both.
+ * Every struct is a multiple of 16 bytes and holds float4 before scalars, so OpenCL C and
+ * C++ lay it out identically (checked by static_asserts in host/device/layout_check.cpp). */
+#ifndef PPMCL_TYPES_H
+#define PPMCL_TYPES_H
+
+#include "portable.h"
+
+/* Primitive kinds. A quad and a triangle share one parametrisation (corner, edge1, edge2)
+ * and differ only in the barycentric domain, so they share one intersection routine. */
+#define PRIMITIVE_SPHERE 0
+#define PRIMITIVE_QUAD 1
+#define PRIMITIVE_TRIANGLE 2
+
+#define MATERIAL_DIFFUSE 0
+#define MATERIAL_MIRROR 1
+#define MATERIAL_GLASS 2
+
+#define LIGHT_POINT 0
+#define LIGHT_SPHERE 1
+
+typedef struct {
+    float4 a;     /* sphere: centre, w = radius; quad/triangle: corner (vertex 0) */
+    float4 edge1; /* quad/triangle only */
+    float4 edge2;
+    int type;
+    int material;
+    int unused0, unused1;
+} Primitive;
+
+typedef struct {
+    float4 color; /* diffuse: albedo; mirror: reflectance; glass: tint per transmission */
+    int type;
+    float ior;
+    int unused0, unused1;
+} Material;
+
+typedef struct {
+    float4 position; /* sphere light: centre, w = radius */
+    float4 power;    /* total emitted power in W (point light: 4 pi I) */
+    float4 radiance; /* sphere light: emitted radiance P / (pi A); point light: intensity I */
+    int type;
+    float selectCdf; /* lights are chosen for emission in proportion to power */
+    float selectProbability;
+    int unused;
+} Light;
+
+/* Scene BVH, depth-first: an inner node's left child follows it, `next` is the right child;
+ * a leaf (count > 0) holds primitives [next, next + count) of the reordered array. */
+typedef struct {
+    float lo[3];
+    int next;
+    float hi[3];
+    int count;
+} BvhNode;
+
+/* HitPoint kd-tree: a complete binary tree (children of n are 2n+1, 2n+2) built by median
+ * splits, so it needs no child links and can be walked without a stack. Bounds are those of
+ * the HitPoint positions below; the largest current radius below lives in a separate array
+ * refitted between batches. Leaves hold HitPoints [first, first + count). */
+typedef struct {
+    float lo[3];
+    int first;
+    float hi[3];
+    int count;
+} KdNode;
+
+/* One HitPoint of the eye pass (thesis §3): where the eye path met its first diffuse surface. */
+typedef struct {
+    float4 position;
+    float4 normal; /* geometric normal turned toward the eye */
+    float4 weight; /* product of specular weights times the BRDF albedo / pi */
+    int pixel;
+    int unused0, unused1, unused2;
+} HitPoint;
+
+/* The progressive state of one HitPoint. Per-photon rule: count = photons accepted (k), and
+ * batchFlux accumulates phi / R^2(k) (the invariant u = tau / R^2 of PPM-MATH.md), drained to
+ * double on the host after every batch. Batch rule: count = photons accepted before this
+ * batch, batchCount/batchFlux = M and tau_M of this batch, radius2 and flux = R^2 and tau. */
+typedef struct {
+    float4 batchFlux;
+    float4 flux;
+    uint count;
+    uint batchCount;
+    float radius2;
+    float unused;
+} HitPointState;
+
+typedef struct {
+    float4 eye;
+    float4 forward;
+    float4 right; /* scaled by tan(fov/2) * aspect */
+    float4 up;    /* scaled by tan(fov/2) */
+    int width;
+    int height;
+    int unused0, unused1;
+} Camera;
+
+#endif
