@@ -42,6 +42,7 @@ add_library(ppmcl_core STATIC
   host/render/radius_schedule.cpp
   host/render/renderer.cpp
   host/film/image.cpp
+  host/film/metrics.cpp
   host/cli/units.cpp
   ${PPMCL_EMBEDDED})
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
@@ -51,7 +52,7 @@ target_link_libraries(ppmcl_core PUBLIC OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UT
                       nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
-               host/cli/info_command.cpp)
+               host/cli/info_command.cpp host/cli/compare_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 include(CTest)

@@ -18,7 +18,9 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
     for (;;) {
         uint k = *count;
         float radius2 = radius2AfterPhotons(k, radius2Table, tableSize, scheduleA, scheduleB);
-        if (distance2 > radius2) return;
+        /* R^2 can underflow to 0 (alpha counting with small alpha shrinks as k^(1 - 1/alpha)):
+         * such a HitPoint is frozen rather than handed phi / 0. */
+        if (distance2 > radius2 || radius2 <= 0.0f) return;
         /* A saturated count freezes the radius instead of wrapping to R0. */
         if (k == COUNT_SATURATED || atomic_cmpxchg(count, k, k + 1) == k) {
             atomicAddFloat3(&state->batchFlux, flux / radius2);

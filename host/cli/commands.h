@@ -13,5 +13,6 @@ enum ExitCode { ExitOk = 0, ExitBadInput = 2, ExitOpenCl = 3 };
 void addRenderCommand(CLI::App& app, std::function<int()>& run);
 void addDevicesCommand(CLI::App& app, std::function<int()>& run);
 void addInfoCommand(CLI::App& app, std::function<int()>& run);
+void addCompareCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace ppmcl

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     ppmcl::addRenderCommand(app, run);
     ppmcl::addDevicesCommand(app, run);
     ppmcl::addInfoCommand(app, run);
+    ppmcl::addCompareCommand(app, run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

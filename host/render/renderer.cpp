@@ -4,6 +4,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "device/kernel_launch.h"
 #include "device/kernel_options.h"
 
 namespace ppmcl {
@@ -18,17 +19,6 @@ cl::Buffer upload(cl::Context& context, const std::vector<T>& data, cl_mem_flags
     size_t bytes = std::max<size_t>(1, data.size()) * sizeof(T);
     if (data.empty()) return cl::Buffer(context, flags, bytes);
     return cl::Buffer(context, flags | CL_MEM_COPY_HOST_PTR, bytes, const_cast<T*>(data.data()));
-}
-
-// Runs `kernel` over n work-items (nothing when n is 0).
-void launch(cl::CommandQueue& queue, cl::Kernel& kernel, size_t n) {
-    if (n > 0) queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange);
-}
-
-template <typename... Args>
-void setArguments(cl::Kernel& kernel, const Args&... args) {
-    cl_uint index = 0;
-    (kernel.setArg(index++, args), ...);
 }
 
 } // namespace
@@ -79,9 +69,9 @@ void Renderer::eyePass() {
     for (;;) {
         cl::Buffer hitPoints(context, CL_MEM_WRITE_ONLY, std::max<size_t>(1, capacity) * sizeof(HitPoint));
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
-        setArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      camera_, hitPoints, counter, capacity, emission);
-        launch(queue, eyeKernel_, pixels);
+        enqueueKernel(queue, eyeKernel_, pixels);
         queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
             hitPoints_.resize(count);
@@ -123,20 +113,20 @@ void Renderer::uploadHitPoints() {
 
 void Renderer::refitTree() {
     cl::CommandQueue& queue = opencl_.queue();
-    setArguments(refitLeavesKernel_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
+    setKernelArguments(refitLeavesKernel_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
                  stateBuffer_, radius2Table_, cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b);
-    launch(queue, refitLeavesKernel_, tree_.leafCount());
+    enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount());
     for (int level = tree_.depth - 1; level >= 0; --level) {
-        setArguments(refitLevelKernel_, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
-        launch(queue, refitLevelKernel_, size_t(1) << level);
+        setKernelArguments(refitLevelKernel_, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
+        enqueueKernel(queue, refitLevelKernel_, size_t(1) << level);
     }
 }
 
 void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
-        setArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
+        setKernelArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
                      cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
-        launch(opencl_.queue(), directKernel_, hitPoints_.size());
+        enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
         ++directSamples_;
     }
 }
@@ -152,11 +142,11 @@ uint64_t Renderer::step(uint64_t photons) {
     auto start = Clock::now();
     cl::CommandQueue& queue = opencl_.queue();
     if (!hitPoints_.empty()) {
-        setArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons));
-        launch(queue, photonKernel_, photons);
+        enqueueKernel(queue, photonKernel_, photons);
         if (settings_.update == UpdateRule::PerPhoton) {
             // Float sums are drained into double every batch so 10^9 small additions keep
             // their digits (PPM-MATH.md, "Where float32 breaks").
@@ -164,8 +154,8 @@ uint64_t Renderer::step(uint64_t photons) {
             for (size_t i = 0; i < states_.size(); ++i)
                 fluxOverRadius2_[i] += glm::dvec3(states_[i].batchFlux.x, states_[i].batchFlux.y, states_[i].batchFlux.z);
         }
-        setArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
-        launch(queue, endBatchKernel_, states_.size());
+        setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
+        enqueueKernel(queue, endBatchKernel_, states_.size());
         refitTree();
         if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
             sampleDirectLight(settings_.directSamplesPerBatch);

@@ -190,8 +190,10 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
             for (const char* key : {"corner", "edge1", "edge2"})
                 if (!s.has(key)) s.failMissing(key, "an array of 3 numbers");
             glm::vec3 e1 = s["edge1"].vec3(), e2 = s["edge2"].vec3();
+            if (glm::length(e1) == 0) s["edge1"].fail("a non-zero edge");
+            if (glm::length(e2) == 0) s["edge2"].fail("a non-zero edge");
             float area = glm::length(glm::cross(e1, e2));
-            if (!(area > 1e-6f * glm::length(e1) * glm::length(e2)) || area == 0)
+            if (!(area > 1e-6f * glm::length(e1) * glm::length(e2)))
                 s["edge2"].fail("an edge not parallel to edge1 (the quad is degenerate)");
             p.type = PRIMITIVE_QUAD;
             p.a = toFloat4(s["corner"].vec3());
@@ -284,7 +286,7 @@ Scene parseScene(const std::string& text, const std::string& path) {
     json document;
     try {
         document = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) { // parse errors, and numbers beyond double range
         throw SceneError(path + ": not valid JSON: " + e.what());
     }
     Scene scene;

@@ -14,12 +14,14 @@ INLINE float3 reflectDirection(float3 direction, float3 normal) {
  * the side the light comes from, eta = n_incident / n_transmitted. Returns 1 for total
  * internal reflection and writes cos of the transmitted angle otherwise. */
 INLINE float fresnelDielectric(float cosIncident, float eta, float* cosTransmitted) {
-    float sin2Transmitted = eta * eta * fmax(0.0f, 1.0f - cosIncident * cosIncident);
-    if (sin2Transmitted >= 1.0f) {
+    /* cos^2 t = 1 - eta^2 (1 - cos^2 i), grouped so nothing cancels at grazing incidence
+     * (1 - cos^2 i in float loses cos i entirely below cos i ~ 2^-12). */
+    float cos2Transmitted = (1.0f - eta * eta) + eta * eta * (cosIncident * cosIncident);
+    if (cos2Transmitted <= 0.0f) {
         *cosTransmitted = 0.0f;
         return 1.0f;
     }
-    float cosT = sqrt(1.0f - sin2Transmitted);
+    float cosT = sqrt(cos2Transmitted);
     *cosTransmitted = cosT;
     float parallel = (cosIncident - eta * cosT) / (cosIncident + eta * cosT);
     float perpendicular = (eta * cosIncident - cosT) / (eta * cosIncident + cosT);

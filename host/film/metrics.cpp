@@ -1,0 +1,30 @@
+#include "film/metrics.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace ppmcl {
+
+ImageError compareImages(const Image& image, const Image& reference, Region r) {
+    if (image.width != reference.width || image.height != reference.height)
+        throw std::invalid_argument("the reference is " + std::to_string(reference.width) + "x" +
+                                    std::to_string(reference.height) + " but the image is " +
+                                    std::to_string(image.width) + "x" + std::to_string(image.height));
+    if (r.x1 < 0) r = {0, 0, image.width - 1, image.height - 1};
+    if (r.x0 < 0 || r.y0 < 0 || r.x1 >= image.width || r.y1 >= image.height || r.x0 > r.x1 || r.y0 > r.y1)
+        throw std::invalid_argument("the region lies outside the image");
+    double squared = 0, relative = 0;
+    size_t n = 0;
+    for (int y = r.y0; y <= r.y1; ++y)
+        for (int x = r.x0; x <= r.x1; ++x)
+            for (int c = 0; c < 3; ++c) {
+                double a = image.pixel(x, y)[c], b = reference.pixel(x, y)[c];
+                squared += (a - b) * (a - b);
+                relative += (a - b) * (a - b) / (b * b + 0.01);
+                ++n;
+            }
+    return {std::sqrt(squared / n), relative / n};
+}
+
+} // namespace ppmcl

@@ -1,0 +1,66 @@
+/* Kernels that expose the renderer's device functions one call per work-item, so the tests
+ * can compare them with host double-precision references. */
+#include "shared/geometry.h"
+#include "shared/optics.h"
+#include "shared/kdtree.h"
+#include "hitpoint_update.h"
+#include "batch.cl"
+
+__kernel void intersectEach(__global const Primitive* primitives, __global const float4* origins,
+                            __global const float4* directions, __global float* distances, int count) {
+    int i = get_global_id(0);
+    if (i < count)
+        distances[i] = intersectPrimitive(primitives + i, origins[i].xyz, directions[i].xyz, 0.0f, NO_HIT);
+}
+
+/* in: (cos incident, eta); out: (reflectance, cos transmitted) */
+__kernel void fresnelEach(__global const float2* input, __global float2* output, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    float cosTransmitted;
+    float reflectance = fresnelDielectric(input[i].x, input[i].y, &cosTransmitted);
+    output[i] = (float2)(reflectance, cosTransmitted);
+}
+
+/* Refracted direction through a surface whose normal faces the incident side (zero at TIR). */
+__kernel void refractEach(__global const float4* directions, __global const float4* normals,
+                          __global const float* etas, __global float4* output, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    float3 d = directions[i].xyz, n = normals[i].xyz;
+    float cosIncident = -dot(d, n), cosTransmitted;
+    float reflectance = fresnelDielectric(cosIncident, etas[i], &cosTransmitted);
+    output[i] = reflectance < 1.0f
+                    ? (float4)(refractDirection(d, n, etas[i], cosIncident, cosTransmitted), 0.0f)
+                    : (float4)(0.0f);
+}
+
+/* Indices of the HitPoints within their current radius of each point, by the tree walk. */
+__kernel void queryEach(__global const float4* points, int count, __global const KdNode* kdNodes,
+                        __global const float* kdMaxRadius2, int firstLeaf,
+                        __global const HitPoint* hitPoints, __global const HitPointState* states,
+                        __global int* matches, int maxMatches, __global int* matchCounts) {
+    int q = get_global_id(0);
+    if (q >= count) return;
+    float3 p = points[q].xyz;
+    int found = 0;
+    for (int leaf = kdFindLeaf(0, p, kdNodes, kdMaxRadius2, firstLeaf); leaf >= 0;
+         leaf = kdFindLeaf(kdSkipSubtree(leaf), p, kdNodes, kdMaxRadius2, firstLeaf)) {
+        for (int i = kdNodes[leaf].first; i < kdNodes[leaf].first + kdNodes[leaf].count; ++i) {
+            float3 d = p - hitPoints[i].position.xyz;
+            if (dot(d, d) <= states[i].radius2) {
+                if (found < maxMatches) matches[q * maxMatches + found] = i;
+                ++found;
+            }
+        }
+    }
+    matchCounts[q] = found;
+}
+
+/* `photons` work-items each offer one photon of equal flux to the same HitPoint. */
+__kernel void feedOneHitPoint(__global HitPointState* state, float distance2, float4 flux,
+                              __global const float* radius2Table, uint tableSize, float scheduleA,
+                              float scheduleB, uint photons) {
+    if (get_global_id(0) < photons)
+        updateHitPoint(state, distance2, flux.xyz, radius2Table, tableSize, scheduleA, scheduleB);
+}

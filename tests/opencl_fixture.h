@@ -1,0 +1,47 @@
+// One OpenCL context for a test binary, and the tests' own kernels (tests/kernels/).
+#pragma once
+#include <fstream>
+#include <sstream>
+
+#include "device/kernel_launch.h"
+#include "device/opencl_context.h"
+
+namespace ppmcl::testing {
+
+inline OpenClContext& context() {
+    static OpenClContext opencl;
+    return opencl;
+}
+
+inline cl::Program buildUnitTestProgram(const std::string& options) {
+    static std::string text = [] {
+        std::ifstream in(std::string(PPMCL_SOURCE_DIR) + "/tests/kernels/unit_tests.cl");
+        std::stringstream s;
+        s << in.rdbuf();
+        return s.str();
+    }();
+    return context().buildProgram("unit_tests.cl", "-D MAX_DEPTH=10 -D RAY_EPSILON=1e-4f " + options,
+                                  {{"unit_tests.cl", text.c_str()}});
+}
+
+template <typename T>
+cl::Buffer buffer(const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_WRITE) {
+    return cl::Buffer(context().context(), flags | CL_MEM_COPY_HOST_PTR, std::max<size_t>(1, data.size()) * sizeof(T),
+                      const_cast<T*>(data.data()));
+}
+
+template <typename T>
+std::vector<T> read(const cl::Buffer& b, size_t n) {
+    std::vector<T> out(n);
+    if (n) context().queue().enqueueReadBuffer(b, CL_TRUE, 0, n * sizeof(T), out.data());
+    return out;
+}
+
+template <typename... Args>
+void run(cl::Kernel& kernel, size_t n, const Args&... args) {
+    setKernelArguments(kernel, args...);
+    enqueueKernel(context().queue(), kernel, n);
+    context().queue().finish();
+}
+
+} // namespace ppmcl::testing

@@ -1,0 +1,297 @@
+// Device functions under PoCL against host double-precision references.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "accel/kdtree.h"
+#include "opencl_fixture.h"
+#include "kernels/shared/estimator.h"
+#include "kernels/shared/geometry.h"
+#include "render/radius_schedule.h"
+
+using namespace ppmcl;
+using namespace ppmcl::testing;
+using dvec = std::array<double, 3>;
+
+namespace {
+
+float4 f4(double x, double y, double z, double w = 0) { return float4{float(x), float(y), float(z), float(w)}; }
+dvec d3(float4 v) { return {v.x, v.y, v.z}; }
+double dotd(dvec a, dvec b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+dvec sub(dvec a, dvec b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+dvec crossd(dvec a, dvec b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+dvec unit(dvec a) { double l = std::sqrt(dotd(a, a)); return {a[0] / l, a[1] / l, a[2] / l}; }
+
+// Reference ray-primitive distance in double; `ambiguous` when the ray passes within a
+// relative 1e-4 of an edge or grazes, where float and double may rightly disagree.
+double referenceDistance(const Primitive& p, dvec o, dvec d, bool& ambiguous) {
+    ambiguous = false;
+    if (p.type == PRIMITIVE_SPHERE) {
+        dvec oc = sub(o, d3(p.a));
+        double r = p.a.w, b = dotd(oc, d), c = dotd(oc, oc) - r * r, disc = b * b - c;
+        if (std::fabs(disc) < 1e-4 * r * r) ambiguous = true;
+        if (disc < 0) return INFINITY;
+        double t0 = -b - std::sqrt(disc), t1 = -b + std::sqrt(disc);
+        if (t0 > 0) return t0;
+        return t1 > 0 ? t1 : INFINITY;
+    }
+    dvec e1 = d3(p.edge1), e2 = d3(p.edge2), n = crossd(e1, e2);
+    double denominator = dotd(n, d);
+    if (std::fabs(denominator) < 1e-6 * std::sqrt(dotd(n, n))) { ambiguous = true; return INFINITY; }
+    double t = dotd(n, sub(d3(p.a), o)) / denominator;
+    dvec hit = sub({o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]}, d3(p.a));
+    // Solve hit = u e1 + v e2 in the plane by Cramer's rule on the normal's projections.
+    double nn = dotd(n, n);
+    double u = dotd(crossd(hit, e2), n) / nn, v = dotd(crossd(e1, hit), n) / nn;
+    double margin = 1e-4;
+    bool inside = p.type == PRIMITIVE_TRIANGLE ? (u >= 0 && v >= 0 && u + v <= 1) : (u >= 0 && v >= 0 && u <= 1 && v <= 1);
+    double edge = p.type == PRIMITIVE_TRIANGLE ? std::min({u, v, 1 - u - v}) : std::min({u, v, 1 - u, 1 - v});
+    if (std::fabs(edge) < margin || std::fabs(t) < 1e-4) ambiguous = true;
+    return inside && t > 0 ? t : INFINITY;
+}
+
+} // namespace
+
+TEST(Kernels, RayPrimitiveIntersectionMatchesDouble) {
+    cl::Program program = buildUnitTestProgram("-D HAS_SPHERES -D HAS_PARALLELOGRAMS");
+    cl::Kernel kernel(program, "intersectEach");
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const int n = 30000;
+    std::vector<Primitive> primitives(n);
+    std::vector<float4> origins(n), directions(n);
+    for (int i = 0; i < n; ++i) {
+        Primitive& p = primitives[i];
+        p.type = i % 3;
+        // Sizes and distances over six decades: errors must be relative, not absolute.
+        double scale = std::pow(10.0, 3 * u(rng));
+        p.a = f4(u(rng) * scale, u(rng) * scale, u(rng) * scale, (0.2 + std::fabs(u(rng))) * scale);
+        p.edge1 = f4(u(rng) * scale, u(rng) * scale, u(rng) * scale);
+        p.edge2 = f4(u(rng) * scale, u(rng) * scale, u(rng) * scale);
+        dvec target = {p.a.x + 0.3 * scale * u(rng), p.a.y + 0.3 * scale * u(rng), p.a.z + 0.3 * scale * u(rng)};
+        if (p.type != PRIMITIVE_SPHERE)
+            target = {p.a.x + 0.5 * p.edge1.x + 0.4 * p.edge2.x * (1 + u(rng)), p.a.y + 0.5 * p.edge1.y + 0.4 * p.edge2.y * (1 + u(rng)),
+                      p.a.z + 0.5 * p.edge1.z + 0.4 * p.edge2.z * (1 + u(rng))};
+        dvec origin = {target[0] + 4 * scale * u(rng), target[1] + 4 * scale * u(rng), target[2] + 4 * scale * u(rng)};
+        origins[i] = f4(origin[0], origin[1], origin[2]);
+        dvec d = unit(sub(target, d3(origins[i])));
+        directions[i] = f4(d[0], d[1], d[2]);
+    }
+    cl::Buffer distances(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float));
+    run(kernel, n, buffer(primitives), buffer(origins), buffer(directions), distances, cl_int(n));
+    std::vector<float> t = read<float>(distances, n);
+    int compared = 0, hits[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+        bool ambiguous;
+        // The reference takes the float inputs exactly as the device saw them.
+        dvec d = d3(directions[i]);
+        double expected = referenceDistance(primitives[i], d3(origins[i]), d, ambiguous);
+        if (ambiguous) continue;
+        ++compared;
+        if (std::isinf(expected)) {
+            EXPECT_EQ(t[i], NO_HIT) << "primitive " << i << " type " << primitives[i].type;
+        } else {
+            ++hits[primitives[i].type];
+            EXPECT_NEAR(t[i], expected, 2e-5 * expected) << "primitive " << i << " type " << primitives[i].type;
+        }
+    }
+    EXPECT_GT(compared, n * 9 / 10);
+    for (int type = 0; type < 3; ++type) EXPECT_GT(hits[type], 1000) << "type " << type;
+}
+
+TEST(Kernels, FresnelConservesEnergyAndMatchesDouble) {
+    cl::Program program = buildUnitTestProgram("");
+    cl::Kernel kernel(program, "fresnelEach");
+    std::vector<cl_float2> input;
+    for (double eta : {1 / 1.5, 1.5, 1 / 2.4, 1.33, 1.0})
+        for (int k = 0; k <= 1000; ++k) input.push_back({{float(k / 1000.0), float(eta)}});
+    cl::Buffer output(context().context(), CL_MEM_WRITE_ONLY, input.size() * sizeof(cl_float2));
+    run(kernel, input.size(), buffer(input), output, cl_int(input.size()));
+    auto result = read<cl_float2>(output, input.size());
+    for (size_t i = 0; i < input.size(); ++i) {
+        double cosI = input[i].s[0], eta = input[i].s[1];
+        double sin2T = eta * eta * (1 - cosI * cosI);
+        float reflectance = result[i].s[0];
+        if (sin2T >= 1) {
+            EXPECT_EQ(reflectance, 1.0f) << "total internal reflection, cos " << cosI << " eta " << eta;
+            continue;
+        }
+        double cosT = std::sqrt(1 - sin2T), n1 = 1, n2 = 1 / eta;
+        double rs = (n1 * cosI - n2 * cosT) / (n1 * cosI + n2 * cosT), rp = (n2 * cosI - n1 * cosT) / (n2 * cosI + n1 * cosT);
+        double ts = 2 * n1 * cosI / (n1 * cosI + n2 * cosT), tp = 2 * n1 * cosI / (n2 * cosI + n1 * cosT);
+        double r = 0.5 * (rs * rs + rp * rp);
+        // Transmittance from the transmission amplitudes: an independent route to T.
+        double t = cosI > 0 ? n2 * cosT / (n1 * cosI) * 0.5 * (ts * ts + tp * tp) : 0;
+        // Near the critical angle R depends on cos t ~ sqrt(cos i - cos critical): a rounding
+        // of the float input moves R by about eps / cos t, which the tolerance allows.
+        double tolerance = 2e-6 / std::max(cosT, 0.02);
+        EXPECT_NEAR(reflectance, r, tolerance) << "cos " << cosI << " eta " << eta;
+        if (cosI > 0) EXPECT_NEAR(reflectance + t, 1.0, tolerance) << "cos " << cosI << " eta " << eta;
+        EXPECT_NEAR(result[i].s[1], cosT, tolerance);
+    }
+}
+
+TEST(Kernels, RefractionFollowsSnellsLaw) {
+    cl::Program program = buildUnitTestProgram("");
+    cl::Kernel kernel(program, "refractEach");
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const int n = 5000;
+    std::vector<float4> directions(n), normals(n);
+    std::vector<float> etas(n);
+    for (int i = 0; i < n; ++i) {
+        dvec normal = unit({u(rng), u(rng), u(rng)}), d = unit({u(rng), u(rng), u(rng)});
+        if (dotd(d, normal) > 0) d = {-d[0], -d[1], -d[2]};
+        normals[i] = f4(normal[0], normal[1], normal[2]);
+        directions[i] = f4(d[0], d[1], d[2]);
+        etas[i] = i % 2 ? 1 / 1.5f : 1.5f;
+    }
+    cl::Buffer output(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    run(kernel, n, buffer(directions), buffer(normals), buffer(etas), output, cl_int(n));
+    auto result = read<float4>(output, n);
+    int refracted = 0;
+    for (int i = 0; i < n; ++i) {
+        dvec d = d3(directions[i]), normal = d3(normals[i]), t = d3(result[i]);
+        double sinI = std::sqrt(dotd(crossd(d, normal), crossd(d, normal)));
+        if (etas[i] * sinI >= 1) { EXPECT_EQ(dotd(t, t), 0.0); continue; }
+        ++refracted;
+        double sinT = std::sqrt(dotd(crossd(t, normal), crossd(t, normal)));
+        EXPECT_NEAR(dotd(t, t), 1.0, 1e-5);
+        EXPECT_NEAR(sinT, etas[i] * sinI, 1e-5);
+        EXPECT_LT(dotd(t, normal), 0.0);                           // it crosses the surface
+        EXPECT_NEAR(dotd(t, unit(crossd(d, normal))), 0.0, 1e-5) << i; // in the plane of incidence
+    }
+    EXPECT_GT(refracted, n / 2);
+}
+
+TEST(Kernels, TreeQueryOnDeviceMatchesBruteForce) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_BATCH");
+    cl::Kernel refitLeaves(program, "refitLeaves"), refitLevel(program, "refitLevel"), query(program, "queryEach");
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(0, 1);
+    const int n = 20000, queries = 4000, maxMatches = 64;
+    std::vector<HitPoint> points(n);
+    for (int i = 0; i < n; ++i) points[i].position = f4(u(rng) * 4, u(rng) * 0.1, u(rng) * 4);
+    HitPointTree tree = buildHitPointTree(points);
+    std::vector<HitPointState> states(n);
+    for (auto& s : states) s.radius2 = 0.01f * u(rng) * u(rng); // radii differ, as after shrinking
+    std::vector<float> table(1, 1.0f);
+    cl::Buffer kdNodes = buffer(tree.nodes), stateBuffer = buffer(states), tableBuffer = buffer(table);
+    cl::Buffer maxRadius2(context().context(), CL_MEM_READ_WRITE, tree.nodes.size() * sizeof(float));
+    run(refitLeaves, tree.leafCount(), kdNodes, maxRadius2, cl_int(tree.firstLeaf()), cl_int(tree.leafCount()), stateBuffer,
+        tableBuffer, cl_uint(1), 0.5f, 1.0f);
+    for (int level = tree.depth - 1; level >= 0; --level)
+        run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
+    std::vector<float4> queryPoints(queries);
+    for (auto& q : queryPoints) q = f4(u(rng) * 4.4 - 0.2, u(rng) * 0.1, u(rng) * 4.4 - 0.2);
+    cl::Buffer matches(context().context(), CL_MEM_WRITE_ONLY, queries * maxMatches * sizeof(int));
+    cl::Buffer counts(context().context(), CL_MEM_WRITE_ONLY, queries * sizeof(int));
+    run(query, queries, buffer(queryPoints), cl_int(queries), kdNodes, maxRadius2, cl_int(tree.firstLeaf()), buffer(points),
+        stateBuffer, matches, cl_int(maxMatches), counts);
+    auto found = read<int>(matches, queries * maxMatches);
+    auto foundCount = read<int>(counts, queries);
+    size_t total = 0;
+    for (int q = 0; q < queries; ++q) {
+        std::vector<int> expected;
+        for (int i = 0; i < n; ++i) {
+            float dx = queryPoints[q].x - points[i].position.x, dy = queryPoints[q].y - points[i].position.y,
+                  dz = queryPoints[q].z - points[i].position.z;
+            if (dx * dx + dy * dy + dz * dz <= states[i].radius2) expected.push_back(i);
+        }
+        ASSERT_EQ(foundCount[q], int(expected.size())) << "query " << q;
+        ASSERT_LE(foundCount[q], maxMatches);
+        std::vector<int> got(found.begin() + q * maxMatches, found.begin() + q * maxMatches + foundCount[q]);
+        std::sort(got.begin(), got.end());
+        EXPECT_EQ(got, expected) << "query " << q;
+        total += expected.size();
+    }
+    EXPECT_GT(total, size_t(queries)); // queries do find HitPoints
+}
+
+// Many work-items race for one HitPoint; the result must be the sequential rule's.
+class PerPhotonUpdate : public ::testing::TestWithParam<CountingRule> {};
+
+TEST_P(PerPhotonUpdate, ConcurrentCompareExchangeMatchesSequentialReference) {
+    CountingRule counting = GetParam();
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");
+    cl::Kernel feed(program, "feedOneHitPoint");
+    const double r0 = 0.5, alpha = 0.5;
+    RadiusSchedule schedule = makeRadiusSchedule(r0, alpha, counting);
+    cl::Buffer table = buffer(schedule.radius2);
+    const float4 flux = f4(1.0, 2.0, 0.5);
+    for (unsigned cutoff : {0u, 3000u, 20000u}) {
+        const unsigned photons = 200000;
+        // Photons at distance^2 between R^2(cutoff) and R^2(cutoff + 1): exactly cutoff + 1 of
+        // them fit; cutoff 0 here means every photon lands on the HitPoint itself.
+        double distance2 = cutoff == 0 ? 0.0
+                                       : std::sqrt(double(referenceRadius2(r0, alpha, counting, cutoff)) *
+                                                   double(referenceRadius2(r0, alpha, counting, cutoff + 1)));
+        unsigned accepted = cutoff == 0 ? photons : cutoff + 1;
+        cl::Buffer state = buffer(std::vector<HitPointState>(1));
+        run(feed, photons, state, float(distance2), flux, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
+            cl_uint(photons));
+        HitPointState result = read<HitPointState>(state, 1)[0];
+        long double u = 0;
+        for (unsigned k = 0; k < accepted; ++k) u += 1.0L / referenceRadius2(r0, alpha, counting, k);
+        EXPECT_EQ(result.count, accepted) << "cutoff " << cutoff;
+        EXPECT_NEAR(result.batchFlux.x / double(u), 1.0, 1e-4) << "cutoff " << cutoff;
+        EXPECT_NEAR(result.batchFlux.y / double(2 * u), 1.0, 1e-4) << "cutoff " << cutoff;
+        EXPECT_NEAR(result.batchFlux.z / double(0.5 * u), 1.0, 1e-4) << "cutoff " << cutoff;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Counting, PerPhotonUpdate, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+
+class BatchUpdate : public ::testing::TestWithParam<CountingRule> {};
+
+TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
+    CountingRule counting = GetParam();
+    cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : ""));
+    cl::Kernel feed(program, "feedOneHitPoint"), endBatch(program, "endBatch");
+    const double r0 = 0.5, alpha = 0.7;
+    std::vector<float> table(1, 1.0f);
+    cl::Buffer tableBuffer = buffer(table);
+    HitPointState initial{};
+    initial.radius2 = float(r0 * r0);
+    cl::Buffer state = buffer(std::vector<HitPointState>{initial});
+    // Sequential batch rule in long double: ratio = (N + alpha M)/(N + M), tau scaled likewise.
+    long double radius2 = r0 * r0, tau = 0, n = 0;
+    unsigned long long count = 0;
+    std::mt19937 rng(1);
+    for (int batch = 0; batch < 60; ++batch) {
+        unsigned m = 1 + rng() % 5000;
+        run(feed, m, state, 0.0f, f4(0.25, 0.25, 0.25), tableBuffer, cl_uint(1), 0.0f, 0.0f, cl_uint(m));
+        run(endBatch, 1, state, cl_uint(1), float(alpha));
+        long double ratio = (n + alpha * m) / (n + m);
+        radius2 *= ratio;
+        tau = (tau + 0.25L * m) * ratio;
+        n += counting == CountingRule::Unit ? m : alpha * m;
+        count += m;
+    }
+    HitPointState result = read<HitPointState>(state, 1)[0];
+    EXPECT_EQ(result.count, count);
+    EXPECT_EQ(result.batchCount, 0u);
+    EXPECT_EQ(result.batchFlux.x, 0.0f);
+    EXPECT_NEAR(result.radius2 / double(radius2), 1.0, 1e-4);
+    EXPECT_NEAR(result.flux.x / double(tau), 1.0, 1e-4);
+    EXPECT_NEAR(result.flux.z / double(tau), 1.0, 1e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Counting, BatchUpdate, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+
+TEST(RadiusSchedule, TableAndTailMatchTheClosedForm) {
+    for (CountingRule counting : {CountingRule::Unit, CountingRule::Alpha})
+        for (double alpha : {0.1, 0.5, 0.9}) {
+            RadiusSchedule s = makeRadiusSchedule(1.0, alpha, counting);
+            for (unsigned k : {0u, 1u, 10u, 4095u, 4096u, 10000u, 1000000u, 100000000u, 4000000000u}) {
+                double expected = double(referenceRadius2(1.0, alpha, counting, k));
+                double got = radius2AfterPhotons(k, s.radius2.data(), unsigned(s.radius2.size()), s.a, s.b);
+                if (expected < 1e-36) { // below float's normal range (alpha counting, alpha 0.1)
+                    EXPECT_LT(got, 1e-35) << "k " << k << " alpha " << alpha;
+                    continue;
+                }
+                EXPECT_NEAR(got / expected, 1.0, 2e-5) << "k " << k << " alpha " << alpha;
+            }
+        }
+}

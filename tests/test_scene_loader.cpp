@@ -1,0 +1,168 @@
+// Every malformed or unphysical scene is refused with a message naming the file and field.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "scene/scene_loader.h"
+
+using namespace ppmcl;
+using nlohmann::json;
+
+namespace {
+
+json validScene() {
+    return json::parse(R"({
+      "camera": {"eye": [0,2.2,6.5], "look_at": [0,0.8,0], "up": [0,1,0], "fov_y": 40, "width": 64, "height": 48},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.75,0.75,0.75]},
+                    "green": {"type": "glass", "ior": 1.5, "tint": [0.55,0.9,0.55]},
+                    "chrome": {"type": "mirror", "reflectance": [0.95,0.95,0.95]}},
+      "shapes": [{"type": "sphere", "center": [0,1,0], "radius": 1, "material": "green"},
+                 {"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [4,6,3], "intensity": [100,100,100]},
+                 {"type": "sphere", "center": [4,6,3], "radius": 0.25, "power": [1256.6,1256.6,1256.6]}],
+      "render": {"photons": 1000, "alpha": 0.5, "initial_radius": 0.5, "max_depth": 10, "batch": 100, "seed": 1}
+    })");
+}
+
+// The loader's message for `scene`, or "" if it loads.
+std::string errorOf(const std::string& text) {
+    try {
+        parseScene(text, "test.json");
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+std::string errorOfJson(const json& scene) { return errorOf(scene.dump()); }
+
+struct BadCase {
+    const char* name;
+    std::function<void(json&)> edit;
+    const char* field; // must appear in the message
+};
+
+} // namespace
+
+TEST(SceneLoader, ValidSceneLoads) {
+    Scene scene = parseScene(validScene().dump(), "test.json");
+    EXPECT_EQ(scene.primitives.size(), 2u);
+    EXPECT_EQ(scene.lights.size(), 2u);
+    EXPECT_FLOAT_EQ(scene.lights[0].power.x, float(4 * M_PI * 100));
+    EXPECT_FLOAT_EQ(scene.lights[1].selectCdf, 1.0f);
+    EXPECT_NEAR(scene.lights[0].selectProbability, 0.5, 1e-4); // 4 pi 100 W against 1256.6 W
+    EXPECT_EQ(scene.render.photons, 1000u);
+}
+
+TEST(SceneLoader, ProjectScenesLoad) {
+    for (const char* name : {"sphere", "double-sphere", "intersection-sphere", "glasses", "sphere-clear"}) {
+        Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/" + name + ".json");
+        EXPECT_EQ(scene.camera.width, 640) << name;
+        EXPECT_EQ(scene.render.photons, 10'000'000u) << name;
+        EXPECT_DOUBLE_EQ(scene.render.initialRadius, 0.5) << name;
+    }
+}
+
+TEST(SceneLoader, EveryBadInputNamesItsField) {
+    std::vector<BadCase> cases = {
+        {"no lights", [](json& s) { s["lights"] = json::array(); }, "lights"},
+        {"light without power", [](json& s) { s["lights"] = json::parse(R"([{"type":"point","position":[0,1,0],"intensity":[0,0,0]}])"); }, "lights"},
+        {"negative intensity", [](json& s) { s["lights"][0]["intensity"] = {-1, 1, 1}; }, "lights[0].intensity"},
+        {"negative power", [](json& s) { s["lights"][1]["power"] = {1, -1, 1}; }, "lights[1].power"},
+        {"light type", [](json& s) { s["lights"][0]["type"] = "laser"; }, "lights[0].type"},
+        {"sphere light radius 0", [](json& s) { s["lights"][1]["radius"] = 0; }, "lights[1].radius"},
+        {"shape type", [](json& s) { s["shapes"][0]["type"] = "torus"; }, "shapes[0].type"},
+        {"material type", [](json& s) { s["materials"]["floor"]["type"] = "velvet"; }, "materials.floor.type"},
+        {"undefined material", [](json& s) { s["shapes"][1]["material"] = "marble"; }, "shapes[1].material"},
+        {"negative radius", [](json& s) { s["shapes"][0]["radius"] = -1; }, "shapes[0].radius"},
+        {"text radius", [](json& s) { s["shapes"][0]["radius"] = "big"; }, "shapes[0].radius"},
+        {"two-component vector", [](json& s) { s["shapes"][0]["center"] = {0, 1}; }, "shapes[0].center"},
+        {"vector of text", [](json& s) { s["shapes"][0]["center"] = {0, "a", 1}; }, "shapes[0].center"},
+        {"alpha 0", [](json& s) { s["render"]["alpha"] = 0; }, "render.alpha"},
+        {"alpha 1", [](json& s) { s["render"]["alpha"] = 1; }, "render.alpha"},
+        {"R0 0", [](json& s) { s["render"]["initial_radius"] = 0; }, "render.initial_radius"},
+        {"negative photons", [](json& s) { s["render"]["photons"] = -5; }, "render.photons"},
+        {"fractional photons", [](json& s) { s["render"]["photons"] = 2.5; }, "render.photons"},
+        {"max depth 0", [](json& s) { s["render"]["max_depth"] = 0; }, "render.max_depth"},
+        {"albedo above 1", [](json& s) { s["materials"]["floor"]["albedo"] = {1.2, 0.5, 0.5}; }, "materials.floor.albedo"},
+        {"negative albedo", [](json& s) { s["materials"]["floor"]["albedo"] = {-0.1, 0.5, 0.5}; }, "materials.floor.albedo"},
+        {"IOR 0", [](json& s) { s["materials"]["green"]["ior"] = 0; }, "materials.green.ior"},
+        {"negative IOR", [](json& s) { s["materials"]["green"]["ior"] = -1.5; }, "materials.green.ior"},
+        {"tint above 1", [](json& s) { s["materials"]["green"]["tint"] = {2, 1, 1}; }, "materials.green.tint"},
+        {"eye at target", [](json& s) { s["camera"]["look_at"] = s["camera"]["eye"]; }, "camera.look_at"},
+        {"up parallel to view", [](json& s) { s["camera"]["eye"] = {0, 5, 0}; s["camera"]["look_at"] = {0, 0, 0}; }, "camera.up"},
+        {"zero up", [](json& s) { s["camera"]["up"] = {0, 0, 0}; }, "camera.up"},
+        {"fov 0", [](json& s) { s["camera"]["fov_y"] = 0; }, "camera.fov_y"},
+        {"fov 180", [](json& s) { s["camera"]["fov_y"] = 180; }, "camera.fov_y"},
+        {"width 0", [](json& s) { s["camera"]["width"] = 0; }, "camera.width"},
+        {"absurd resolution", [](json& s) { s["camera"]["width"] = 1000000; }, "camera.width"},
+        {"too many pixels", [](json& s) { s["camera"]["width"] = 16000; s["camera"]["height"] = 16000; }, "camera.width"},
+        {"degenerate quad", [](json& s) { s["shapes"][1]["edge2"] = {0, 0, 8}; }, "shapes[1].edge2"},
+        {"zero edge quad", [](json& s) { s["shapes"][1]["edge1"] = {0, 0, 0}; }, "shapes[1].edge1"},
+        {"missing mesh file", [](json& s) { s["shapes"].push_back({{"type", "mesh"}, {"file", "nowhere.obj"}, {"material", "floor"}}); }, "shapes[2].file"},
+        {"mesh without file", [](json& s) { s["shapes"].push_back({{"type", "mesh"}, {"material", "floor"}}); }, "shapes[2].file"},
+        {"missing camera", [](json& s) { s.erase("camera"); }, "camera"},
+        {"missing shapes", [](json& s) { s.erase("shapes"); }, "shapes"},
+        {"empty shapes", [](json& s) { s["shapes"] = json::array(); }, "shapes"},
+        {"unknown field", [](json& s) { s["shapes"][0]["radus"] = 1; }, "shapes[0].radus"},
+        {"unknown top-level field", [](json& s) { s["lightz"] = 1; }, "lightz"},
+        {"update rule", [](json& s) { s["render"]["update"] = "sometimes"; }, "render.update"},
+        {"batch 0", [](json& s) { s["render"]["batch"] = 0; }, "render.batch"},
+    };
+    for (const BadCase& c : cases) {
+        json scene = validScene();
+        c.edit(scene);
+        std::string message = errorOfJson(scene);
+        EXPECT_NE(message, "") << c.name << ": accepted";
+        EXPECT_NE(message.find("test.json"), std::string::npos) << c.name << ": " << message;
+        EXPECT_NE(message.find(c.field), std::string::npos) << c.name << ": " << message;
+        EXPECT_NE(message.find("expected"), std::string::npos) << c.name << ": " << message;
+    }
+}
+
+TEST(SceneLoader, NonFiniteAndMalformedText) {
+    // JSON has no literal for infinity; a number too large for a double is how it arrives,
+    // and the parser refuses it before any field is read, naming the text.
+    std::string text = validScene().dump();
+    std::string infinite = text;
+    infinite.replace(infinite.find("\"radius\":1"), 10, "\"radius\":1e999");
+    EXPECT_NE(errorOf(infinite).find("1e999"), std::string::npos) << errorOf(infinite);
+    EXPECT_NE(errorOf("").find("not valid JSON"), std::string::npos);
+    EXPECT_NE(errorOf("{\"camera\": ").find("not valid JSON"), std::string::npos);
+    EXPECT_NE(errorOf("[1, 2]").find("expected an object"), std::string::npos);
+}
+
+TEST(SceneLoader, MeshesLoadRelativeToTheSceneFile) {
+    std::string directory = testing::TempDir();
+    std::ofstream(directory + "/triangle.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
+    std::ofstream(directory + "/broken.obj") << "v 0 0 0\nv 1 0\nf 1 2 7\n";
+    std::ofstream(directory + "/flat.obj") << "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n";
+    json scene = validScene();
+    scene["shapes"].push_back({{"type", "mesh"}, {"file", "triangle.obj"}, {"material", "floor"}, {"scale", 2},
+                               {"translate", {0, 1, 0}}});
+    std::ofstream(directory + "/mesh-scene.json") << scene.dump();
+    Scene loaded = loadScene(directory + "/mesh-scene.json");
+    ASSERT_EQ(loaded.triangleCount(), 2);
+    EXPECT_FLOAT_EQ(loaded.primitives[2].a.y, 1.0f);
+    EXPECT_FLOAT_EQ(loaded.primitives[2].edge1.x, 2.0f);
+    for (const char* bad : {"broken.obj", "flat.obj"}) {
+        scene["shapes"][2]["file"] = bad;
+        std::ofstream(directory + "/mesh-scene.json") << scene.dump();
+        try {
+            loadScene(directory + "/mesh-scene.json");
+            ADD_FAILURE() << bad << " accepted";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("shapes[2].file"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+        }
+    }
+}
+
+TEST(SceneLoader, MissingFile) {
+    try {
+        loadScene("/nonexistent/scene.json");
+        FAIL();
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.json"), std::string::npos);
+    }
+}
