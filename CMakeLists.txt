@@ -52,7 +52,8 @@ target_link_libraries(ppmcl_core PUBLIC OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UT
                       nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
-               host/cli/info_command.cpp host/cli/compare_command.cpp)
+               host/cli/info_command.cpp host/cli/compare_command.cpp
+               host/cli/bench_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 include(CTest)

@@ -2,7 +2,7 @@
 # Installs, from Debian 12's packages, whatever ppmcl needs to build and test that is missing.
 set -eu
 packages="cmake make g++ pkg-config opencl-headers opencl-clhpp-headers ocl-icd-opencl-dev
-pocl-opencl-icd libglm-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev
+pocl-opencl-icd libglm-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
 libtinyobjloader-dev libgtest-dev"
 missing=""
 for p in $packages; do

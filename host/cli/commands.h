@@ -14,5 +14,6 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run);
 void addDevicesCommand(CLI::App& app, std::function<int()>& run);
 void addInfoCommand(CLI::App& app, std::function<int()>& run);
 void addCompareCommand(CLI::App& app, std::function<int()>& run);
+void addBenchCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace ppmcl

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
     ppmcl::addDevicesCommand(app, run);
     ppmcl::addInfoCommand(app, run);
     ppmcl::addCompareCommand(app, run);
+    ppmcl::addBenchCommand(app, run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,279 @@
+// `ppmcl bench`: run time against error. Each configuration is rendered progressively once
+// per repeat, and a snapshot is taken at every budget (photon counts or seconds), so one
+// render gives the whole curve; time excludes kernel compilation and the snapshots.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/render_flags.h"
+#include "cli/units.h"
+#include "film/metrics.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+
+namespace ppmcl {
+namespace {
+
+struct BenchOptions {
+    std::string scenePath, referencePath, photons, time, csv, plot, device;
+    std::vector<int> roi;
+    std::vector<std::string> compare;
+    int repeat = 1;
+    RenderFlags flags;
+};
+
+struct Configuration {
+    std::string label;
+    RenderSettings settings;
+};
+
+struct Row {
+    std::string label;
+    double budget = 0;
+    uint64_t photons = 0;
+    double eyeSeconds = 0, photonSeconds = 0;
+    ImageError image, region;
+};
+
+std::vector<std::string> split(const std::string& text, char separator) {
+    std::vector<std::string> parts;
+    std::stringstream in(text);
+    for (std::string part; std::getline(in, part, separator);)
+        if (!part.empty()) parts.push_back(part);
+    return parts;
+}
+
+// "update=photon,batch" "alpha=0.5,0.7" -> the cartesian product of the values.
+std::vector<Configuration> configurations(const RenderSettings& base, const std::vector<std::string>& compare) {
+    std::vector<Configuration> result = {{"", base}};
+    for (const std::string& axis : compare) {
+        size_t equals = axis.find('=');
+        if (equals == std::string::npos) throw SceneError("--compare " + axis + ": expected KEY=VALUE,VALUE,...");
+        std::string key = axis.substr(0, equals);
+        std::vector<Configuration> next;
+        for (const Configuration& c : result)
+            for (const std::string& value : split(axis.substr(equals + 1), ',')) {
+                RenderFlags flags;
+                std::string* field = key == "update" ? &flags.update : key == "counting" ? &flags.counting
+                                   : key == "direct" ? &flags.direct : key == "alpha" ? &flags.alpha
+                                   : key == "radius" ? &flags.radius : key == "batch" ? &flags.batch
+                                   : key == "max-depth" ? &flags.maxDepth : nullptr;
+                if (!field) throw SceneError("--compare " + axis + ": expected a key among update, counting, direct, alpha, radius, batch, max-depth");
+                *field = value;
+                Configuration derived = c;
+                flags.apply(derived.settings);
+                derived.label += (derived.label.empty() ? "" : " ") + key + "=" + value;
+                next.push_back(derived);
+            }
+        result = next;
+    }
+    if (result.size() == 1 && result[0].label.empty()) result[0].label = "default";
+    return result;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// Least-squares slope of log(y) against log(x).
+double logLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < x.size(); ++i) {
+        if (!(x[i] > 0 && y[i] > 0)) continue;
+        double lx = std::log(x[i]), ly = std::log(y[i]);
+        n += 1; sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
+    }
+    return n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+}
+
+void writePlot(const std::vector<Row>& rows, const std::vector<Configuration>& configs, const std::string& path,
+               const std::string& title) {
+    std::string data = path + ".dat";
+    std::ofstream out(data);
+    for (const Configuration& c : configs) {
+        out << "\"" << c.label << "\"\n";
+        for (const Row& r : rows)
+            if (r.label == c.label) out << r.eyeSeconds + r.photonSeconds << " " << r.image.relMse << "\n";
+        out << "\n\n";
+    }
+    out.close();
+    std::string temporary = path + ".partial.png";
+    std::ofstream script(path + ".gp");
+    script << "set terminal pngcairo size 900,600\nset output '" << temporary << "'\n"
+           << "set logscale xy\nset xlabel 'seconds (eye + photon pass)'\nset ylabel 'relMSE'\n"
+           << "set title '" << title << "' noenhanced\nset key outside right noenhanced\nset grid\n"
+           << "plot for [i=0:" << configs.size() - 1 << "] '" << data << "' index i using 1:2 with linespoints title columnheader(1)\n";
+    script.close();
+    int status = std::system(("gnuplot '" + path + ".gp'").c_str());
+    std::remove((path + ".gp").c_str());
+    std::remove(data.c_str());
+    if (status != 0 || std::rename(temporary.c_str(), path.c_str()) != 0)
+        throw std::runtime_error(path + ": gnuplot failed to draw the plot");
+}
+
+int runBench(const BenchOptions& o) {
+    Scene scene;
+    Image reference;
+    std::vector<Configuration> configs;
+    std::vector<double> budgets;
+    bool byTime = !o.time.empty();
+    Region region;
+    try {
+        scene = loadScene(o.scenePath);
+        o.flags.apply(scene.render);
+        configs = configurations(scene.render, o.compare);
+        if (!o.photons.empty() && byTime) throw SceneError("--photons and --time: give one budget list, not both");
+        for (const std::string& b : split(byTime ? o.time : (o.photons.empty() ? "1M,2M,4M" : o.photons), ',')) {
+            auto value = byTime ? parseDuration(b) : (parseCount(b) ? std::optional<double>(double(*parseCount(b))) : std::nullopt);
+            if (!value || *value <= 0) throw SceneError(std::string(byTime ? "--time " : "--photons ") + b + ": expected a positive budget");
+            budgets.push_back(*value);
+        }
+        std::sort(budgets.begin(), budgets.end());
+        if (o.repeat < 1) throw SceneError("--repeat: expected an integer >= 1");
+        try {
+            reference = readImage(o.referencePath);
+        } catch (const std::exception& e) {
+            throw SceneError(std::string("--reference: ") + e.what());
+        }
+        if (reference.width != scene.camera.width || reference.height != scene.camera.height)
+            throw SceneError("--reference " + o.referencePath + ": expected " + std::to_string(scene.camera.width) + "x" +
+                             std::to_string(scene.camera.height) + " like the scene's camera, got " +
+                             std::to_string(reference.width) + "x" + std::to_string(reference.height));
+        if (!o.roi.empty()) {
+            region = {o.roi[0], o.roi[1], o.roi[2], o.roi[3]};
+            if (region.x0 < 0 || region.y0 < 0 || region.x1 >= scene.camera.width || region.y1 >= scene.camera.height ||
+                region.x0 > region.x1 || region.y0 > region.y1)
+                throw SceneError("--roi: expected x0,y0,x1,y1 inside the image with x0 <= x1, y0 <= y1");
+        }
+        if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+            throw SceneError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
+        for (const std::string& path : {o.csv, o.plot})
+            if (!path.empty()) checkOutputPath(path + (path.size() > 4 && path.substr(path.size() - 4) == ".png" ? "" : ".png"));
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return ExitBadInput;
+    }
+
+    std::vector<Row> rows;
+    try {
+        OpenClContext opencl(o.device);
+        std::printf("# %s on %s; %s; snapshots of one progressive render per repeat, %d repeat(s)\n", o.scenePath.c_str(),
+                    opencl.description().name.c_str(), byTime ? "time budgets" : "photon budgets", o.repeat);
+        for (const Configuration& config : configs) {
+            std::vector<std::vector<Row>> perBudget(budgets.size());
+            for (int r = 0; r < o.repeat; ++r) {
+                RenderSettings settings = config.settings;
+                settings.seed += uint64_t(r);
+                settings.photons = byTime ? uint64_t(1) << 50 : uint64_t(budgets.back());
+                Renderer renderer(scene, settings, opencl);
+                renderer.begin();
+                for (size_t b = 0; b < budgets.size(); ++b) {
+                    for (;;) {
+                        RenderStats s = renderer.stats();
+                        double spent = byTime ? s.eyePassSeconds + s.photonPassSeconds : double(s.photonsEmitted);
+                        if (spent >= budgets[b] || renderer.finished()) break;
+                        uint64_t step = settings.batch;
+                        if (!byTime) step = std::min<uint64_t>(step, uint64_t(budgets[b]) - s.photonsEmitted);
+                        renderer.step(step);
+                    }
+                    RenderStats s = renderer.stats();
+                    Image image = renderer.snapshot();
+                    Row row{config.label, budgets[b], s.photonsEmitted, s.eyePassSeconds, s.photonPassSeconds,
+                            compareImages(image, reference), o.roi.empty() ? ImageError{} : compareImages(image, reference, region)};
+                    perBudget[b].push_back(row);
+                }
+            }
+            for (auto& samples : perBudget) {
+                // Medians of the times (noisy machines), means of the errors (they average).
+                Row row = samples[0];
+                std::vector<double> eye, photon;
+                row.image = row.region = ImageError{};
+                for (const Row& s : samples) {
+                    eye.push_back(s.eyeSeconds);
+                    photon.push_back(s.photonSeconds);
+                    row.image.rmse += s.image.rmse / samples.size();
+                    row.image.relMse += s.image.relMse / samples.size();
+                    row.region.rmse += s.region.rmse / samples.size();
+                    row.region.relMse += s.region.relMse / samples.size();
+                }
+                row.eyeSeconds = median(eye);
+                row.photonSeconds = median(photon);
+                rows.push_back(row);
+            }
+        }
+    } catch (const OpenClError& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return ExitOpenCl;
+    } catch (const cl::Error& e) {
+        std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+        return ExitOpenCl;
+    }
+
+    std::printf("%-36s %10s %11s %8s %8s %8s %11s %10s %11s", "configuration", "budget", "photons", "eye_s", "photon_s",
+                "total_s", "photons/s", "RMSE", "relMSE");
+    if (!o.roi.empty()) std::printf(" %10s %11s", "roi_RMSE", "roi_relMSE");
+    std::printf("\n");
+    std::ostringstream csv;
+    csv << "configuration,budget,photons,eye_seconds,photon_seconds,total_seconds,photons_per_second,rmse,relmse,roi_rmse,roi_relmse\n";
+    for (const Row& r : rows) {
+        double rate = r.photonSeconds > 0 ? r.photons / r.photonSeconds : 0;
+        std::printf("%-36s %10s %11llu %8.3f %8.3f %8.3f %11.0f %10.5g %11.5g", r.label.c_str(),
+                    byTime ? (std::to_string(r.budget) + "s").c_str() : formatCount(r.budget).c_str(),
+                    (unsigned long long)r.photons, r.eyeSeconds, r.photonSeconds, r.eyeSeconds + r.photonSeconds, rate,
+                    r.image.rmse, r.image.relMse);
+        if (!o.roi.empty()) std::printf(" %10.5g %11.5g", r.region.rmse, r.region.relMse);
+        std::printf("\n");
+        csv << "\"" << r.label << "\"," << r.budget << "," << r.photons << "," << r.eyeSeconds << "," << r.photonSeconds << ","
+            << r.eyeSeconds + r.photonSeconds << "," << rate << "," << r.image.rmse << "," << r.image.relMse << ","
+            << r.region.rmse << "," << r.region.relMse << "\n";
+    }
+    std::printf("\nslope of log(relMSE) against log(photons) (Knaus & Zwicker 2011: MSE ~ N^(-2/3) at alpha = 2/3):\n");
+    for (const Configuration& c : configs) {
+        std::vector<double> x, y, yRegion;
+        for (const Row& r : rows)
+            if (r.label == c.label) { x.push_back(double(r.photons)); y.push_back(r.image.relMse); yRegion.push_back(r.region.relMse); }
+        std::printf("  %-36s image %7.3f", c.label.c_str(), logLogSlope(x, y));
+        if (!o.roi.empty()) std::printf("   roi %7.3f", logLogSlope(x, yRegion));
+        std::printf("   (theory -0.667)\n");
+    }
+    try {
+        if (!o.csv.empty()) {
+            std::ofstream(o.csv + ".partial") << csv.str();
+            std::filesystem::rename(o.csv + ".partial", o.csv);
+        }
+        if (!o.plot.empty()) writePlot(rows, configs, o.plot, o.scenePath);
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return 1;
+    }
+    return ExitOk;
+}
+
+} // namespace
+
+void addBenchCommand(CLI::App& app, std::function<int()>& run) {
+    auto options = std::make_shared<BenchOptions>();
+    CLI::App* sub = app.add_subcommand("bench", "Run time against error, against a reference image");
+    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("--reference", options->referencePath, "reference image (EXR), same resolution")->required();
+    options->flags.add(sub);
+    // The render flags' --photons and --time are budgets here: lists of them.
+    sub->remove_option(sub->get_option("--photons"));
+    sub->remove_option(sub->get_option("--time"));
+    sub->add_option("--photons", options->photons, "photon budgets, e.g. 1M,2M,4M (default)");
+    sub->add_option("--time", options->time, "time budgets instead, e.g. 1s,2s,4s");
+    sub->add_option("--repeat", options->repeat, "renders per configuration (times: median; errors: mean)");
+    sub->add_option("--csv", options->csv, "write the table as CSV");
+    sub->add_option("--plot", options->plot, "draw relMSE against seconds, log-log (PNG, gnuplot)");
+    sub->add_option("--roi", options->roi, "x0,y0,x1,y1: also the error over this region")->delimiter(',')->expected(4);
+    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch); all combinations");
+    sub->add_option("--device", options->device, "OpenCL device");
+    sub->callback([options, &run] { run = [options] { return runBench(*options); }; });
+}
+
+} // namespace ppmcl
