@@ -31,10 +31,25 @@ add_custom_command(
   DEPENDS ${PPMCL_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernel sources")
 
-add_library(ppmcl_core STATIC
+option(PPMCL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PPMCL_FUZZ "Build the libFuzzer harness over the scene loader (needs clang)" OFF)
+if(PPMCL_SANITIZE OR PPMCL_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PPMCL_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
+# Scene model and loading: no OpenCL, so the fuzzer and the loader tests need nothing else.
+add_library(ppmcl_scene STATIC
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
-  host/scene/mesh_loader.cpp
+  host/scene/mesh_loader.cpp)
+target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+
+add_library(ppmcl_core STATIC
   host/accel/bvh.cpp
   host/accel/kdtree.cpp
   host/device/opencl_context.cpp
@@ -48,13 +63,19 @@ add_library(ppmcl_core STATIC
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
 target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
-target_link_libraries(ppmcl_core PUBLIC OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
-                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader Threads::Threads)
+target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
+                      Threads::Threads)
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp
                host/cli/bench_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
+
+if(PPMCL_FUZZ)
+  add_executable(fuzz_scene_loader tests/fuzz/fuzz_scene_loader.cpp)
+  target_link_libraries(fuzz_scene_loader PRIVATE ppmcl_scene)
+  target_link_options(fuzz_scene_loader PRIVATE -fsanitize=fuzzer)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

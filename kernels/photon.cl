@@ -36,6 +36,9 @@ inline void depositPhoton(float3 point, float3 facing, float3 flux,
                           __global const KdNode* kdNodes, __global const float* kdMaxRadius2,
                           int kdFirstLeaf, __global const float* radius2Table, uint tableSize,
                           float scheduleA, float scheduleB) {
+#ifdef NO_DEPOSITS
+    return;
+#endif
     for (int leaf = kdFindLeaf(0, point, kdNodes, kdMaxRadius2, kdFirstLeaf); leaf >= 0;
          leaf = kdFindLeaf(kdSkipSubtree(leaf), point, kdNodes, kdMaxRadius2, kdFirstLeaf)) {
         int end = kdNodes[leaf].first + kdNodes[leaf].count;

@@ -127,7 +127,9 @@ TEST(Kernels, FresnelConservesEnergyAndMatchesDouble) {
         // of the float input moves R by about eps / cos t, which the tolerance allows.
         double tolerance = 2e-6 / std::max(cosT, 0.02);
         EXPECT_NEAR(reflectance, r, tolerance) << "cos " << cosI << " eta " << eta;
-        if (cosI > 0) EXPECT_NEAR(reflectance + t, 1.0, tolerance) << "cos " << cosI << " eta " << eta;
+        if (cosI > 0) {
+            EXPECT_NEAR(reflectance + t, 1.0, tolerance) << "cos " << cosI << " eta " << eta;
+        }
         EXPECT_NEAR(result[i].s[1], cosT, tolerance);
     }
 }

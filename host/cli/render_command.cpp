@@ -27,6 +27,8 @@ void RenderFlags::add(CLI::App* command) {
     command->add_option("--update", update, "photon (compare-exchange per photon) or batch (shrink per batch)");
     command->add_option("--counting", counting, "alpha (N += alpha M) or unit (N += 1 per photon)");
     command->add_option("--direct", direct, "photons (pure photon mapping) or rays (shadow rays at HitPoints)");
+    command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
+    command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
 }
 
 [[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
@@ -78,6 +80,12 @@ void RenderFlags::apply(RenderSettings& s) const {
         if (!n || *n < 1 || *n > 32) fail("max-depth", maxDepth, "an integer in [1, 32]");
         s.maxDepth = int(*n);
     }
+    if (!workGroup.empty()) {
+        auto n = parseCount(workGroup);
+        if (!n || *n > 4096) fail("work-group", workGroup, "an integer in [0, 4096]");
+        s.workGroupSize = int(*n);
+    }
+    if (noDeposits) s.deposits = false;
     if (!update.empty()) {
         if (update != "photon" && update != "batch") fail("update", update, "photon or batch");
         s.update = update == "photon" ? UpdateRule::PerPhoton : UpdateRule::Batch;

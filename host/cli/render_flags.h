@@ -9,7 +9,8 @@
 namespace ppmcl {
 
 struct RenderFlags {
-    std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth;
+    std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup;
+    bool noDeposits = false;
 
     void add(CLI::App* command);
     // Checks and applies the given flags; throws SceneError naming the flag.

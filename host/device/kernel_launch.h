@@ -10,9 +10,16 @@ void setKernelArguments(cl::Kernel& kernel, const Args&... args) {
     (kernel.setArg(index++, args), ...);
 }
 
-// The work-group size is left to the driver; n = 0 launches nothing (OpenCL refuses it).
-inline void enqueueKernel(cl::CommandQueue& queue, cl::Kernel& kernel, size_t n) {
-    if (n > 0) queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange);
+// n work-items, rounded up to whole work-groups (kernels ignore ids >= their count);
+// workGroupSize 0 leaves the size to the driver; n = 0 launches nothing (OpenCL refuses it).
+inline void enqueueKernel(cl::CommandQueue& queue, cl::Kernel& kernel, size_t n, size_t workGroupSize = 0) {
+    if (n == 0) return;
+    if (workGroupSize == 0) {
+        queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange);
+        return;
+    }
+    size_t global = (n + workGroupSize - 1) / workGroupSize * workGroupSize;
+    queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), cl::NDRange(workGroupSize));
 }
 
 } // namespace ppmcl

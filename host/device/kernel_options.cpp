@@ -21,6 +21,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
     add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
     add(settings.counting == CountingRule::Unit, "COUNTING_UNIT", "--counting unit: N += 1 per photon");
+    add(!settings.deposits, "NO_DEPOSITS", "--no-deposits: photons are traced but deposit nothing");
     add(true, "MAX_DEPTH=" + std::to_string(settings.maxDepth), "render.max_depth");
     std::ostringstream epsilon;
     epsilon.precision(9);

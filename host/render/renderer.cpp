@@ -146,7 +146,7 @@ uint64_t Renderer::step(uint64_t photons) {
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons));
-        enqueueKernel(queue, photonKernel_, photons);
+        enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
         if (settings_.update == UpdateRule::PerPhoton) {
             // Float sums are drained into double every batch so 10^9 small additions keep
             // their digits (PPM-MATH.md, "Where float32 breaks").

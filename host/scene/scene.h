@@ -38,6 +38,8 @@ struct RenderSettings {
     DirectLight direct = DirectLight::Photons;
     double timeLimitSeconds = 0; // 0: no limit
     int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
+    bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
+    int workGroupSize = 0;         // 0: the driver's choice
 };
 
 struct CameraSpec {
