@@ -1,6 +1,9 @@
 // The ppmcl binary as a user runs it: exit codes, messages, and no output on failure.
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -8,6 +11,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "film/image.h"
+
+using ppmcl::Image;
+using ppmcl::readImage;
 namespace fs = std::filesystem;
 
 namespace {
@@ -17,8 +24,9 @@ struct Result {
     std::string output; // stdout and stderr
 };
 
-Result ppmcl(const std::string& arguments) {
-    std::string command = std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
+// Runs ppmcl with `arguments`, with `environment` (NAME=VALUE ...) set for it.
+Result runPpmcl(const std::string& arguments, const std::string& environment = "") {
+    std::string command = environment + " " + std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     std::string output;
     std::array<char, 4096> buffer;
@@ -53,7 +61,7 @@ std::string tinyScene(const std::string& edit = "") {
 TEST(Cli, RendersBothImagesAndStats) {
     fs::path directory = workDirectory();
     fs::path exr = directory / "out.exr", png = directory / "out.png", stats = directory / "stats.json";
-    Result r = ppmcl("render " + tinyScene() + " -o " + exr.string() + " -o " + png.string() + " --stats-json " + stats.string() + " --photons 30k");
+    Result r = runPpmcl("render " + tinyScene() + " -o " + exr.string() + " -o " + png.string() + " --stats-json " + stats.string() + " --photons 30k");
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_TRUE(fs::file_size(exr) > 0 && fs::file_size(png) > 0);
     nlohmann::json figures = nlohmann::json::parse(std::ifstream(stats));
@@ -68,7 +76,7 @@ TEST(Cli, RendersBothImagesAndStats) {
 TEST(Cli, BadSceneExitsTwoNamingTheFieldAndWritesNothing) {
     fs::path out = workDirectory() / "never.exr";
     fs::remove(out);
-    Result r = ppmcl("render " + tinyScene("bad material") + " -o " + out.string());
+    Result r = runPpmcl("render " + tinyScene("bad material") + " -o " + out.string());
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find("shapes[0].material"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
@@ -79,11 +87,11 @@ TEST(Cli, BadFlagsExitTwo) {
     for (const char* flags : {"--alpha 1.5", "--alpha x", "--radius 0", "--photons -3", "--photons 10Q", "--update sometimes",
                               "--time never", "--batch 0", "-o /nonexistent-directory/x.exr", "-o out.tiff", "--bogus-flag"}) {
         fs::remove(out);
-        Result r = ppmcl("render " + tinyScene() + " " + flags + (std::string(flags).find("-o ") == 0 ? "" : " -o " + out.string()));
+        Result r = runPpmcl("render " + tinyScene() + " " + flags + (std::string(flags).find("-o ") == 0 ? "" : " -o " + out.string()));
         EXPECT_EQ(r.exitCode, 2) << flags << ": " << r.output;
         EXPECT_FALSE(fs::exists(out)) << flags;
     }
-    Result missing = ppmcl("render /nonexistent/scene.json");
+    Result missing = runPpmcl("render /nonexistent/scene.json");
     EXPECT_EQ(missing.exitCode, 2);
     EXPECT_NE(missing.output.find("/nonexistent/scene.json"), std::string::npos);
 }
@@ -91,7 +99,7 @@ TEST(Cli, BadFlagsExitTwo) {
 TEST(Cli, FailedRenderKeepsTheOldImage) {
     fs::path out = workDirectory() / "keep.exr";
     std::ofstream(out) << "a good image";
-    Result r = ppmcl("render " + tinyScene("bad material") + " -o " + out.string());
+    Result r = runPpmcl("render " + tinyScene("bad material") + " -o " + out.string());
     EXPECT_EQ(r.exitCode, 2);
     std::ifstream in(out);
     std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -99,21 +107,89 @@ TEST(Cli, FailedRenderKeepsTheOldImage) {
 }
 
 TEST(Cli, UnknownDeviceExitsThreeListingDevices) {
-    Result r = ppmcl("render " + tinyScene() + " --device 99 -o " + (workDirectory() / "x.exr").string());
+    Result r = runPpmcl("render " + tinyScene() + " --device 99 -o " + (workDirectory() / "x.exr").string());
     EXPECT_EQ(r.exitCode, 3) << r.output;
     EXPECT_NE(r.output.find("0: "), std::string::npos) << r.output;
 }
 
 TEST(Cli, DevicesListsAtLeastOne) {
-    Result r = ppmcl("devices");
+    Result r = runPpmcl("devices");
     EXPECT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("0: "), std::string::npos) << r.output;
 }
 
 TEST(Cli, InfoPrintsKernelOptions) {
-    Result r = ppmcl("info " + tinyScene());
+    Result r = runPpmcl("info " + tinyScene());
     EXPECT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("HAS_GLASS"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("HAS_MIRROR"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("HitPoints:"), std::string::npos) << r.output;
+}
+
+TEST(Cli, NoOpenClPlatformSaysHowToInstallOne) {
+    fs::path empty = workDirectory() / "no-icd";
+    fs::create_directories(empty);
+    fs::path out = workDirectory() / "y.exr";
+    fs::remove(out);
+    // ocl-icd reads the vendor list from OCL_ICD_VENDORS: an empty directory is a machine without a driver.
+    Result r = runPpmcl("render " + tinyScene() + " -o " + out.string(), "OCL_ICD_VENDORS=" + empty.string());
+    EXPECT_EQ(r.exitCode, 3) << r.output;
+    EXPECT_NE(r.output.find("pocl-opencl-icd"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, RefusedAllocationNamesTheSize) {
+    fs::path out = workDirectory() / "alloc.exr";
+    fs::remove(out);
+    // PPMCL_MAX_ALLOCATION_MB=0 makes every buffer larger than the device allows.
+    Result r = runPpmcl("render " + tinyScene() + " -o " + out.string(), "PPMCL_MAX_ALLOCATION_MB=0");
+    EXPECT_EQ(r.exitCode, 3) << r.output;
+    EXPECT_NE(r.output.find("cannot allocate"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("MiB for"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, InterruptWritesTheEstimateSoFar) {
+    fs::path out = workDirectory() / "interrupted.exr";
+    fs::remove(out);
+    std::string command = std::string(PPMCL_BINARY) + " render " + tinyScene() + " --photons 100G --batch 100k -o " +
+                          out.string() + " --quiet > /dev/null 2>&1";
+    pid_t child = fork();
+    if (child == 0) {
+        execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    sleep(3); // kernels built (or cached) and batches running
+    kill(child, SIGINT);
+    int status = 0;
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    ASSERT_TRUE(fs::exists(out));
+    Image image = readImage(out.string());
+    EXPECT_EQ(image.width, 40);
+    auto input = OIIO::ImageInput::open(out.string());
+    ASSERT_TRUE(input);
+    long long photons = std::stoll(input->spec().get_string_attribute("ppmcl:photons_emitted", "0"));
+    EXPECT_GT(photons, 0);
+    EXPECT_LT(photons, 100'000'000'000LL);
+    EXPECT_EQ(photons % 100'000, 0); // whole batches only
+    double sum = 0;
+    for (float v : image.rgb) {
+        ASSERT_TRUE(std::isfinite(v));
+        sum += v;
+    }
+    EXPECT_GT(sum, 0);
+}
+
+TEST(Cli, TimeLimitAndSnapshots) {
+    fs::path out = workDirectory() / "timed.exr", stats = workDirectory() / "timed.json";
+    Result r = runPpmcl("render " + tinyScene() + " --photons 100G --batch 50k --time 2s --snapshot-every 0.5s -o " +
+                     out.string() + " --stats-json " + stats.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    nlohmann::json figures = nlohmann::json::parse(std::ifstream(stats));
+    double elapsed = figures["eye_pass_seconds"].get<double>() + figures["photon_pass_seconds"].get<double>();
+    EXPECT_GE(elapsed, 2.0);
+    EXPECT_LT(elapsed, 4.0); // within a batch (well under a second here) of the limit
+    EXPECT_GT(figures["photons_emitted"].get<long long>(), 0);
 }

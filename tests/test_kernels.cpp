@@ -297,3 +297,16 @@ TEST(RadiusSchedule, TableAndTailMatchTheClosedForm) {
             }
         }
 }
+
+TEST(Kernels, ABuildFailureShowsTheBuildLog) {
+    std::string broken = "__kernel void broken(__global float* x) { x[0] = undefinedName; }\n";
+    try {
+        context().buildProgram("broken.cl", "", {{"broken.cl", broken.c_str()}});
+        FAIL() << "a broken kernel built";
+    } catch (const OpenClError& e) {
+        std::string message = e.what();
+        EXPECT_NE(message.find("clBuildProgram"), std::string::npos) << message;
+        EXPECT_NE(message.find("build log"), std::string::npos) << message;
+        EXPECT_NE(message.find("undefinedName"), std::string::npos) << message; // the compiler's own words
+    }
+}

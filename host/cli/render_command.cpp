@@ -1,5 +1,8 @@
 // `ppmcl render`: renders a scene progressively and writes the images and figures.
+#include <signal.h>
 #include <unistd.h>
+
+#include <atomic>
 
 #include <cmath>
 #include <cstdio>
@@ -102,8 +105,14 @@ void RenderFlags::apply(RenderSettings& s) const {
 
 namespace {
 
+// Set by SIGINT/SIGTERM: the render finishes its batch, writes the estimate so far, exits 130.
+std::atomic<int> stopSignal{0};
+extern "C" void requestStop(int signal) { stopSignal = signal; }
+
+constexpr int ExitInterrupted = 130;
+
 struct RenderCommand {
-    std::string scenePath, statsJson, device;
+    std::string scenePath, statsJson, device, snapshotEvery;
     std::vector<std::string> outputs;
     RenderFlags flags;
     bool quiet = false;
@@ -148,6 +157,8 @@ int RenderCommand::run() const {
             targets = {stem + ".exr", stem + ".png"};
         }
         for (const std::string& target : targets) checkOutputPath(target);
+        if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
+            throw SceneError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
         if (!statsJson.empty()) checkOutputPath(statsJson + ".png"); // same directory test
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
@@ -156,12 +167,30 @@ int RenderCommand::run() const {
     const RenderSettings& settings = scene.render;
     bool terminal = isatty(STDERR_FILENO) && !quiet;
 
+    struct sigaction action {};
+    action.sa_handler = requestStop;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+    double snapshotInterval = snapshotEvery.empty() ? 0 : *parseDuration(snapshotEvery);
+    auto lastSnapshot = std::chrono::steady_clock::now();
+    auto writeAll = [&](const Renderer& renderer) {
+        Image image = renderer.snapshot();
+        std::map<std::string, std::string> metadata = {
+            {"ppmcl:photons_emitted", std::to_string(renderer.stats().photonsEmitted)}, {"ppmcl:scene", scenePath}};
+        for (const std::string& target : targets) writeImage(image, target, metadata);
+    };
+
     try {
         OpenClContext opencl(device);
         Renderer renderer(scene, settings, opencl);
         renderer.begin();
-        while (!renderer.finished()) {
+        while (!renderer.finished() && !stopSignal) {
             renderer.step(settings.batch);
+            if (snapshotInterval > 0 &&
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
+                writeAll(renderer);
+                lastSnapshot = std::chrono::steady_clock::now();
+            }
             RenderStats stats = renderer.stats();
             double elapsed = stats.photonPassSeconds;
             if (terminal) {
@@ -173,11 +202,8 @@ int RenderCommand::run() const {
             }
             if (settings.timeLimitSeconds > 0 && elapsed + stats.eyePassSeconds >= settings.timeLimitSeconds) break;
         }
-        Image image = renderer.snapshot();
+        writeAll(renderer);
         RenderStats stats = renderer.stats();
-        std::map<std::string, std::string> metadata = {
-            {"ppmcl:photons_emitted", std::to_string(stats.photonsEmitted)}, {"ppmcl:scene", scenePath}};
-        for (const std::string& target : targets) writeImage(image, target, metadata);
         double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         if (!quiet)
             std::fprintf(stderr, "%sphotons %s in %s (%s/s)\n", terminal ? "\r" : "", formatCount(stats.photonsEmitted).c_str(),
@@ -204,6 +230,10 @@ int RenderCommand::run() const {
         std::cerr << "\nppmcl: OpenCL call failed: " << describeClError(e) << "\n";
         return ExitOpenCl;
     }
+    if (stopSignal) {
+        std::fprintf(stderr, "ppmcl: stopped by signal %d; the images hold the estimate so far\n", int(stopSignal));
+        return ExitInterrupted;
+    }
     return ExitOk;
 }
 
@@ -218,6 +248,7 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("--device", command->device, "OpenCL device: index from `ppmcl devices`, or part of its name");
     sub->add_option("--stats-json", command->statsJson, "write the figures as JSON");
     sub->add_flag("--quiet", command->quiet, "no progress line");
+    sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s");
     sub->callback([command, &run] { run = [command] { return command->run(); }; });
 }
 

@@ -56,6 +56,7 @@ std::vector<DeviceDescription> listDevices() {
             d.type = type & CL_DEVICE_TYPE_GPU ? "GPU" : type & CL_DEVICE_TYPE_CPU ? "CPU" : "other";
             d.globalMemory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
             d.computeUnits = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+            d.maxAllocation = device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
             std::string extensions = device.getInfo<CL_DEVICE_EXTENSIONS>();
             d.fp64 = extensions.find("cl_khr_fp64") != std::string::npos;
             d.int64Atomics = extensions.find("cl_khr_int64_base_atomics") != std::string::npos;
@@ -101,6 +102,21 @@ OpenClContext::OpenClContext(const std::string& requested) {
         queue_ = cl::CommandQueue(context_, description_.device);
     } catch (const cl::Error& e) {
         throw OpenClError("cannot open OpenCL device " + description_.name + ": " + describeClError(e));
+    }
+}
+
+cl::Buffer OpenClContext::createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData) {
+    cl_ulong limit = description_.maxAllocation;
+    if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB")) limit = std::min<cl_ulong>(limit, std::stoull(cap) << 20);
+    auto refuse = [&](const std::string& why) {
+        throw OpenClError("cannot allocate " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB for " + what + " on " +
+                          description_.name + " (" + why + "); lower the resolution or use a device with more memory");
+    };
+    if (bytes > limit) refuse("its largest allocation is " + std::to_string(limit >> 20) + " MiB");
+    try {
+        return cl::Buffer(context_, flags | (hostData ? CL_MEM_COPY_HOST_PTR : 0), std::max<size_t>(1, bytes), hostData);
+    } catch (const cl::Error& e) {
+        refuse(describeClError(e));
     }
 }
 

@@ -21,6 +21,7 @@ struct DeviceDescription {
     std::string platform, name, version, type;
     cl_ulong globalMemory = 0;
     cl_uint computeUnits = 0;
+    cl_ulong maxAllocation = 0;
     bool fp64 = false, int64Atomics = false;
     cl::Device device;
 };
@@ -36,6 +37,10 @@ public:
     // Builds kernels/<mainFile> with its includes expanded; throws OpenClError with the log.
     cl::Program buildProgram(const std::string& mainFile, const std::string& options,
                              const std::vector<EmbeddedSource>& extraSources = {}) const;
+
+    // A buffer of `bytes`, or OpenClError naming `what`, the size and what the device allows.
+    // PPMCL_MAX_ALLOCATION_MB lowers the device's limit (to test this path, or to share a GPU).
+    cl::Buffer createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData = nullptr);
 
     const DeviceDescription& description() const { return description_; }
     cl::Context& context() { return context_; }

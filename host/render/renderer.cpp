@@ -13,19 +13,16 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-template <typename T>
-cl::Buffer upload(cl::Context& context, const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_ONLY) {
-    // OpenCL refuses zero-sized buffers; an empty array still gets one element.
-    size_t bytes = std::max<size_t>(1, data.size()) * sizeof(T);
-    if (data.empty()) return cl::Buffer(context, flags, bytes);
-    return cl::Buffer(context, flags | CL_MEM_COPY_HOST_PTR, bytes, const_cast<T*>(data.data()));
-}
-
 } // namespace
 
 Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl)
     : scene_(scene), settings_(settings), opencl_(opencl) {
     stats_.device = opencl.description().name;
+}
+
+template <typename T>
+cl::Buffer Renderer::upload(const char* what, const std::vector<T>& data, cl_mem_flags flags) {
+    return opencl_.createBuffer(what, data.size() * sizeof(T), flags, const_cast<T*>(data.data()));
 }
 
 void Renderer::begin() {
@@ -40,15 +37,14 @@ void Renderer::begin() {
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
-    cl::Context& context = opencl_.context();
     bvh_ = buildBvh(scene_.primitives);
-    primitives_ = upload(context, bvh_.primitives);
-    bvhNodes_ = upload(context, bvh_.nodes);
-    materials_ = upload(context, scene_.materials);
-    lights_ = upload(context, scene_.lights);
-    camera_ = upload(context, std::vector<Camera>{makeCamera(scene_.camera)});
+    primitives_ = upload("primitives", bvh_.primitives);
+    bvhNodes_ = upload("the scene BVH", bvh_.nodes);
+    materials_ = upload("materials", scene_.materials);
+    lights_ = upload("lights", scene_.lights);
+    camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
-    radius2Table_ = upload(context, schedule_.radius2);
+    radius2Table_ = upload("the radius table", schedule_.radius2);
     eyePass();
     uploadHitPoints();
     if (settings_.direct == DirectLight::Rays)
@@ -58,16 +54,15 @@ void Renderer::begin() {
 }
 
 void Renderer::eyePass() {
-    cl::Context& context = opencl_.context();
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
-    cl::Buffer emission(context, CL_MEM_WRITE_ONLY, pixels * sizeof(float4));
-    cl::Buffer counter(context, CL_MEM_READ_WRITE, sizeof(cl_uint));
+    cl::Buffer emission = opencl_.createBuffer("the emission image", pixels * sizeof(float4), CL_MEM_WRITE_ONLY);
+    cl::Buffer counter = opencl_.createBuffer("the HitPoint counter", sizeof(cl_uint), CL_MEM_READ_WRITE);
     // Most pixels make one HitPoint; a pixel seeing glass makes several. If the guess is too
     // small, the pass is repeated with the exact count it reported.
     cl_uint capacity = cl_uint(std::min<size_t>(pixels * 2, 0xFFFFFFFFu)), count = 0;
     for (;;) {
-        cl::Buffer hitPoints(context, CL_MEM_WRITE_ONLY, std::max<size_t>(1, capacity) * sizeof(HitPoint));
+        cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
         setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      camera_, hitPoints, counter, capacity, emission);
@@ -98,16 +93,15 @@ void Renderer::eyePass() {
 }
 
 void Renderer::uploadHitPoints() {
-    cl::Context& context = opencl_.context();
     tree_ = buildHitPointTree(hitPoints_);
     states_.assign(hitPoints_.size(), HitPointState{});
     for (HitPointState& s : states_) s.radius2 = float(settings_.initialRadius * settings_.initialRadius);
     fluxOverRadius2_.assign(hitPoints_.size(), glm::dvec3(0));
-    hitPointBuffer_ = upload(context, hitPoints_);
-    stateBuffer_ = upload(context, states_, CL_MEM_READ_WRITE);
-    kdNodes_ = upload(context, tree_.nodes);
-    kdMaxRadius2_ = cl::Buffer(context, CL_MEM_READ_WRITE, tree_.nodes.size() * sizeof(float));
-    irradiance_ = upload(context, std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
+    hitPointBuffer_ = upload("HitPoints", hitPoints_);
+    stateBuffer_ = upload("HitPoint states", states_, CL_MEM_READ_WRITE);
+    kdNodes_ = upload("the HitPoint kd-tree", tree_.nodes);
+    kdMaxRadius2_ = opencl_.createBuffer("the kd-tree radii", tree_.nodes.size() * sizeof(float), CL_MEM_READ_WRITE);
+    irradiance_ = upload("direct irradiance", std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
     refitTree();
 }
 

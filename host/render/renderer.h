@@ -55,6 +55,8 @@ private:
     void refitTree();
     void sampleDirectLight(int samples);
     void readStates();
+    template <typename T>
+    cl::Buffer upload(const char* what, const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_ONLY);
 
     const Scene& scene_;
     RenderSettings settings_;
