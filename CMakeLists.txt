@@ -54,6 +54,7 @@ add_library(ppmcl_core STATIC
   host/accel/kdtree.cpp
   host/device/opencl_context.cpp
   host/device/kernel_options.cpp
+  host/device/tuning_cache.cpp
   host/render/radius_schedule.cpp
   host/render/renderer.cpp
   host/film/image.cpp
@@ -68,7 +69,7 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp
-               host/cli/bench_command.cpp)
+               host/cli/bench_command.cpp host/cli/tune_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)

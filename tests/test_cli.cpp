@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "film/image.h"
@@ -192,4 +193,49 @@ TEST(Cli, TimeLimitAndSnapshots) {
     EXPECT_GE(elapsed, 2.0);
     EXPECT_LT(elapsed, 4.0); // within a batch (well under a second here) of the limit
     EXPECT_GT(figures["photons_emitted"].get<long long>(), 0);
+}
+
+TEST(Cli, BenchMeasuresErrorAgainstAReference) {
+    fs::path directory = workDirectory(), reference = directory / "bench-ref.exr", csv = directory / "bench.csv",
+             plot = directory / "bench.png";
+    ASSERT_EQ(runPpmcl("render " + tinyScene() + " --photons 400k -o " + reference.string()).exitCode, 0);
+    Result r = runPpmcl("bench " + tinyScene() + " --reference " + reference.string() + " --photons 10k,40k,160k --compare update=photon,batch" +
+                        " --roi 10,10,29,19 --csv " + csv.string() + " --plot " + plot.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("slope"), std::string::npos) << r.output;
+    std::ifstream in(csv);
+    std::string line;
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream cellStream(line);
+        for (std::string cell; std::getline(cellStream, cell, ',');) cells.push_back(cell);
+        rows.push_back(cells);
+    }
+    ASSERT_EQ(rows.size(), 7u); // header, 2 configurations x 3 budgets
+    // More photons, less error: relMSE (column 8) falls from the first budget to the last.
+    EXPECT_GT(std::stod(rows[1][8]), std::stod(rows[3][8])) << line;
+    EXPECT_GT(fs::file_size(plot), 1000u);
+
+    // A reference of another size is refused before any work.
+    fs::path small = directory / "small-ref.exr";
+    ppmcl::writeImage(Image(8, 8), small.string());
+    Result refused = runPpmcl("bench " + tinyScene() + " --reference " + small.string());
+    EXPECT_EQ(refused.exitCode, 2) << refused.output;
+    EXPECT_NE(refused.output.find("expected 40x30"), std::string::npos) << refused.output;
+}
+
+TEST(Cli, TuneStoresTheBestBatchForRender) {
+    fs::path cache = workDirectory() / "cache";
+    fs::remove_all(cache);
+    std::string environment = "XDG_CACHE_HOME=" + cache.string();
+    Result r = runPpmcl("tune " + tinyScene() + " --batches 10k,40k --work-groups 0,16 --photons 80k --repeat 2", environment);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    nlohmann::json stored = nlohmann::json::parse(std::ifstream(cache / "ppmcl" / "tuning.json"));
+    ASSERT_EQ(stored.size(), 1u);
+    uint64_t batch = stored.begin().value()["batch"].get<uint64_t>();
+    EXPECT_TRUE(batch == 10000 || batch == 40000) << stored.dump();
+    EXPECT_NE(runPpmcl("devices", environment).output.find("tuned: batch " + std::to_string(batch)), std::string::npos);
+    Result render = runPpmcl("render " + tinyScene() + " -o " + (workDirectory() / "tuned.exr").string(), environment);
+    EXPECT_NE(render.output.find("from " + (cache / "ppmcl" / "tuning.json").string()), std::string::npos) << render.output;
 }

@@ -15,5 +15,6 @@ void addDevicesCommand(CLI::App& app, std::function<int()>& run);
 void addInfoCommand(CLI::App& app, std::function<int()>& run);
 void addCompareCommand(CLI::App& app, std::function<int()>& run);
 void addBenchCommand(CLI::App& app, std::function<int()>& run);
+void addTuneCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace ppmcl

@@ -3,6 +3,9 @@
 
 #include "cli/commands.h"
 #include "device/opencl_context.h"
+#include "device/tuning_cache.h"
+
+#include <cmath>
 
 namespace ppmcl {
 
@@ -17,6 +20,10 @@ void addDevicesCommand(CLI::App& app, std::function<int()>& run) {
                               << "   compute units: " << d.computeUnits << ", memory: " << (d.globalMemory >> 20)
                               << " MiB, fp64: " << (d.fp64 ? "yes" : "no")
                               << ", 64-bit atomics: " << (d.int64Atomics ? "yes" : "no") << "\n";
+                    if (auto tuned = loadTuning(d.name))
+                        std::cout << "   tuned: batch " << tuned->batch << ", work-group "
+                                  << (tuned->workGroupSize ? std::to_string(tuned->workGroupSize) : "driver") << ", "
+                                  << std::lround(tuned->photonsPerSecond) << " photons/s on " << tuned->scene << "\n";
                 }
             } catch (const OpenClError& e) {
                 std::cerr << "ppmcl: " << e.what() << "\n";

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     ppmcl::addInfoCommand(app, run);
     ppmcl::addCompareCommand(app, run);
     ppmcl::addBenchCommand(app, run);
+    ppmcl::addTuneCommand(app, run);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/render_flags.h"
 #include "cli/units.h"
+#include "device/tuning_cache.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 
@@ -164,7 +165,7 @@ int RenderCommand::run() const {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitBadInput;
     }
-    const RenderSettings& settings = scene.render;
+    RenderSettings settings = scene.render;
     bool terminal = isatty(STDERR_FILENO) && !quiet;
 
     struct sigaction action {};
@@ -182,6 +183,14 @@ int RenderCommand::run() const {
 
     try {
         OpenClContext opencl(device);
+        if (flags.batch.empty() && flags.workGroup.empty()) {
+            if (auto tuned = loadTuning(opencl.description().name)) {
+                settings.batch = tuned->batch;
+                settings.workGroupSize = tuned->workGroupSize;
+                if (!quiet) std::fprintf(stderr, "batch %s, work-group %d from %s\n", formatCount(double(tuned->batch)).c_str(),
+                                         tuned->workGroupSize, tuningCachePath().c_str());
+            }
+        }
         Renderer renderer(scene, settings, opencl);
         renderer.begin();
         while (!renderer.finished() && !stopSignal) {

@@ -1,0 +1,122 @@
+// `ppmcl tune`: photons/s against batch size and work-group size on one device. Every
+// configuration renders the same photons from a fresh eye pass, so the radii shrink alike,
+// and is repeated; the median decides. The best is stored for `render`.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/render_flags.h"
+#include "cli/units.h"
+#include "device/tuning_cache.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+
+namespace ppmcl {
+namespace {
+
+struct TuneOptions {
+    std::string scenePath, device, budget = "60s", batches = "64k,256k,1M,4M", workGroups = "0,16,64,256", photons;
+    int repeat = 3;
+};
+
+std::vector<uint64_t> counts(const std::string& list, const char* flag, bool allowZero) {
+    std::vector<uint64_t> values;
+    std::stringstream in(list);
+    for (std::string item; std::getline(in, item, ',');) {
+        auto n = parseCount(item);
+        if (!n || (!allowZero && *n == 0)) throw SceneError(std::string(flag) + ": expected counts such as 64k,1M, got \"" + item + "\"");
+        values.push_back(*n);
+    }
+    if (values.empty()) throw SceneError(std::string(flag) + ": expected at least one value");
+    return values;
+}
+
+int runTune(const TuneOptions& o) {
+    Scene scene;
+    std::vector<uint64_t> batches, groups;
+    double budget = 0;
+    uint64_t photons = 0;
+    try {
+        scene = loadScene(o.scenePath);
+        batches = counts(o.batches, "--batches", false);
+        groups = counts(o.workGroups, "--work-groups", true);
+        auto b = parseDuration(o.budget);
+        if (!b || *b <= 0) throw SceneError("--budget: expected a duration such as 60s, got \"" + o.budget + "\"");
+        budget = *b;
+        photons = o.photons.empty() ? std::max<uint64_t>(4'000'000, 2 * *std::max_element(batches.begin(), batches.end()))
+                                    : counts(o.photons, "--photons", false)[0];
+        if (o.repeat < 1) throw SceneError("--repeat: expected an integer >= 1");
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return ExitBadInput;
+    }
+    auto start = std::chrono::steady_clock::now();
+    auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    try {
+        OpenClContext opencl(o.device);
+        std::printf("# %s on %s: %s photons per run, median of %d runs, budget %.0f s\n", o.scenePath.c_str(),
+                    opencl.description().name.c_str(), formatCount(photons).c_str(), o.repeat, budget);
+        std::printf("%10s %11s %14s %14s\n", "batch", "work-group", "photons/s", "spread");
+        Tuning best;
+        bool outOfTime = false;
+        for (uint64_t batch : batches) {
+            for (uint64_t group : groups) {
+                std::vector<double> rates;
+                for (int r = 0; r < o.repeat && !outOfTime; ++r) {
+                    RenderSettings settings = scene.render;
+                    settings.photons = photons;
+                    settings.batch = batch;
+                    settings.workGroupSize = int(group);
+                    Renderer renderer(scene, settings, opencl);
+                    renderer.begin();
+                    while (!renderer.finished()) renderer.step(batch);
+                    if (r > 0 || o.repeat == 1) rates.push_back(renderer.stats().photonsPerSecond()); // run 0 warms the kernel cache
+                    outOfTime = spent() > budget;
+                }
+                if (rates.empty()) continue;
+                std::sort(rates.begin(), rates.end());
+                double median = rates[rates.size() / 2];
+                std::printf("%10s %11s %14.0f %13.1f%%\n", formatCount(double(batch)).c_str(),
+                            group ? std::to_string(group).c_str() : "driver", median,
+                            100.0 * (rates.back() - rates.front()) / median);
+                if (median > best.photonsPerSecond) best = {batch, int(group), median, o.scenePath};
+            }
+        }
+        if (outOfTime) std::printf("# the budget ran out; configurations after the last row were not measured\n");
+        if (best.batch == 0) {
+            std::cerr << "ppmcl: the budget allowed no measurement; give a larger --budget\n";
+            return ExitBadInput;
+        }
+        saveTuning(opencl.description().name, best);
+        std::printf("best: batch %s, work-group %s, %.0f photons/s; stored in %s\n", formatCount(double(best.batch)).c_str(),
+                    best.workGroupSize ? std::to_string(best.workGroupSize).c_str() : "driver", best.photonsPerSecond,
+                    tuningCachePath().c_str());
+    } catch (const OpenClError& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return ExitOpenCl;
+    } catch (const cl::Error& e) {
+        std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+        return ExitOpenCl;
+    }
+    return ExitOk;
+}
+
+} // namespace
+
+void addTuneCommand(CLI::App& app, std::function<int()>& run) {
+    auto options = std::make_shared<TuneOptions>();
+    CLI::App* sub = app.add_subcommand("tune", "Find the fastest batch and work-group size for a device");
+    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("--device", options->device, "OpenCL device");
+    sub->add_option("--budget", options->budget, "stop measuring after this long (default 60s)");
+    sub->add_option("--batches", options->batches, "batch sizes to try (default 64k,256k,1M,4M)");
+    sub->add_option("--work-groups", options->workGroups, "work-group sizes to try, 0 = the driver's (default 0,16,64,256)");
+    sub->add_option("--photons", options->photons, "photons per run (default max(4M, 2 x largest batch))");
+    sub->add_option("--repeat", options->repeat, "runs per configuration; the first warms up (default 3)");
+    sub->callback([options, &run] { run = [options] { return runTune(*options); }; });
+}
+
+} // namespace ppmcl

@@ -1,0 +1,22 @@
+// What `ppmcl tune` found best per device, kept in $XDG_CACHE_HOME/ppmcl/tuning.json
+// (or ~/.cache/ppmcl/tuning.json); render uses it when no --batch is given.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace ppmcl {
+
+struct Tuning {
+    uint64_t batch = 0;
+    int workGroupSize = 0;
+    double photonsPerSecond = 0;
+    std::string scene; // what it was measured on
+};
+
+std::string tuningCachePath();
+std::optional<Tuning> loadTuning(const std::string& deviceName);
+// Atomic replace of the file; other devices' entries are kept.
+void saveTuning(const std::string& deviceName, const Tuning& tuning);
+
+} // namespace ppmcl
