@@ -21,4 +21,31 @@ inline void atomicAddFloat3(volatile __global float4* address, float3 value) {
     atomicAddFloat(components + 2, value.z);
 }
 
+#ifdef ACCUMULATE_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
+
+inline void atomicAddDouble(volatile __global ulong* address, double value) {
+    ulong current = *address, expected;
+    do {
+        expected = current;
+        current = atom_cmpxchg(address, expected, as_ulong(as_double(expected) + value));
+    } while (current != expected);
+}
+
+inline void atomicAddDouble3(volatile __global ulong* address, float3 value) {
+    atomicAddDouble(address + 0, (double)value.x);
+    atomicAddDouble(address + 1, (double)value.y);
+    atomicAddDouble(address + 2, (double)value.z);
+}
+#endif
+
+/* Adds to the HitPoint's batch sum in the widest precision the device offers. */
+#define ADD_TO_BATCH_SUM(state, value) ADD_TO_BATCH_SUM_IMPL(state, value)
+#ifdef ACCUMULATE_DOUBLE
+#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddDouble3((volatile __global ulong*)(state)->batchFluxWide, value)
+#else
+#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddFloat3(&(state)->batchFlux, value)
+#endif
+
 #endif

@@ -1,8 +1,18 @@
 /* Between photon batches: the batch rule's shrink (thesis eqs. 3.2-3.3, one HitPoint per
  * work-item), the per-photon rule's reset of its drained sums, and the kd-tree refit that
  * makes every node carry the largest current radius below it. */
+#include "atomics.h"
 #include "shared/estimator.h"
 #include "shared/types.h"
+
+inline float3 batchSum(__global const HitPointState* state) {
+#ifdef ACCUMULATE_DOUBLE
+    return (float3)((float)as_double(state->batchFluxWide[0]), (float)as_double(state->batchFluxWide[1]),
+                    (float)as_double(state->batchFluxWide[2]));
+#else
+    return state->batchFlux.xyz;
+#endif
+}
 
 __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float alpha) {
     uint i = get_global_id(0);
@@ -18,12 +28,13 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
 #endif
         float ratio = batchShrinkRatio(n, (float)m, alpha);
         state->radius2 *= ratio;
-        state->flux = (state->flux + state->batchFlux) * ratio;
+        state->flux = (state->flux + (float4)(batchSum(state), 0.0f)) * ratio;
         state->count = saturatingAdd(state->count, m);
     }
     state->batchCount = 0;
 #endif
     state->batchFlux = (float4)(0.0f);
+    for (int c = 0; c < 3; ++c) state->batchFluxWide[c] = 0;
 }
 
 inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table,

@@ -18,7 +18,9 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
     int unusedPrimitive;
     for (int l = 0; l < lightCount; ++l) {
         __global const Light* light = lights + l;
-        float3 toLight = light->position.xyz - origin;
+        /* Distance and cosine from the HitPoint itself: an offset origin would bias grazing
+         * light by RAY_EPSILON / height. Only the shadow ray starts from the offset. */
+        float3 toLight = light->position.xyz - point;
         float distance2 = dot(toLight, toLight);
         float distance = sqrt(distance2);
 #ifdef HAS_SPHERE_LIGHTS
@@ -31,7 +33,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             float cosine = dot(direction, normal);
             if (cosine <= 0.0f) continue;
             float tLight = intersectSphere(light->position.xyz, radius, origin, direction, 0.0f, NO_HIT);
-            if (tLight == NO_HIT) tLight = distance; /* grazing the rim in float */
+            if (tLight == NO_HIT) tLight = distance - radius; /* grazing the rim in float */
             if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
                 continue;
             irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * (1.0f - cosMax));
@@ -41,7 +43,9 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         float3 direction = toLight / distance;
         float cosine = dot(direction, normal);
         if (cosine <= 0.0f) continue;
-        if (traceRay(nodes, primitives, origin, direction, 0.0f, distance, 1, &unusedPrimitive) != NO_HIT)
+        float3 shadowRay = light->position.xyz - origin;
+        float shadowLength = length(shadowRay);
+        if (traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unusedPrimitive) != NO_HIT)
             continue;
         irradiance += light->radiance.xyz * (cosine / distance2);
     }

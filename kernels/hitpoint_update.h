@@ -23,14 +23,14 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
         if (distance2 > radius2 || radius2 <= 0.0f) return;
         /* A saturated count freezes the radius instead of wrapping to R0. */
         if (k == COUNT_SATURATED || atomic_cmpxchg(count, k, k + 1) == k) {
-            atomicAddFloat3(&state->batchFlux, flux / radius2);
+            ADD_TO_BATCH_SUM(state, flux / radius2);
             return;
         }
     }
 #else
     if (distance2 > state->radius2) return;
     atomic_inc((volatile __global uint*)&state->batchCount);
-    atomicAddFloat3(&state->batchFlux, flux);
+    ADD_TO_BATCH_SUM(state, flux);
 #endif
 }
 

@@ -1,10 +1,12 @@
 // One OpenCL context for a test binary, and the tests' own kernels (tests/kernels/).
 #pragma once
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "device/kernel_launch.h"
 #include "device/opencl_context.h"
+#include "kernels/shared/types.h"
 
 namespace ppmcl::testing {
 
@@ -13,7 +15,18 @@ inline OpenClContext& context() {
     return opencl;
 }
 
-inline cl::Program buildUnitTestProgram(const std::string& options) {
+// Batch sums are doubles where the device allows (ACCUMULATE_DOUBLE), as in the renderer.
+inline bool doubleSums() { return context().description().fp64 && context().description().int64Atomics; }
+
+inline double batchSum(const HitPointState& state, int channel) {
+    if (!doubleSums()) return (&state.batchFlux.x)[channel];
+    double value;
+    std::memcpy(&value, &state.batchFluxWide[channel], sizeof value);
+    return value;
+}
+
+inline cl::Program buildUnitTestProgram(std::string options, bool allowDoubleSums = true) {
+    if (allowDoubleSums && doubleSums()) options += " -D ACCUMULATE_DOUBLE";
     static std::string text = [] {
         std::ifstream in(std::string(PPMCL_SOURCE_DIR) + "/tests/kernels/unit_tests.cl");
         std::stringstream s;

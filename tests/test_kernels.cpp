@@ -237,9 +237,9 @@ TEST_P(PerPhotonUpdate, ConcurrentCompareExchangeMatchesSequentialReference) {
         long double u = 0;
         for (unsigned k = 0; k < accepted; ++k) u += 1.0L / referenceRadius2(r0, alpha, counting, k);
         EXPECT_EQ(result.count, accepted) << "cutoff " << cutoff;
-        EXPECT_NEAR(result.batchFlux.x / double(u), 1.0, 1e-4) << "cutoff " << cutoff;
-        EXPECT_NEAR(result.batchFlux.y / double(2 * u), 1.0, 1e-4) << "cutoff " << cutoff;
-        EXPECT_NEAR(result.batchFlux.z / double(0.5 * u), 1.0, 1e-4) << "cutoff " << cutoff;
+        EXPECT_NEAR(batchSum(result, 0) / double(u), 1.0, 1e-4) << "cutoff " << cutoff;
+        EXPECT_NEAR(batchSum(result, 1) / double(2 * u), 1.0, 1e-4) << "cutoff " << cutoff;
+        EXPECT_NEAR(batchSum(result, 2) / double(0.5 * u), 1.0, 1e-4) << "cutoff " << cutoff;
     }
 }
 
@@ -274,7 +274,7 @@ TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
     HitPointState result = read<HitPointState>(state, 1)[0];
     EXPECT_EQ(result.count, count);
     EXPECT_EQ(result.batchCount, 0u);
-    EXPECT_EQ(result.batchFlux.x, 0.0f);
+    EXPECT_EQ(batchSum(result, 0), 0.0);
     EXPECT_NEAR(result.radius2 / double(radius2), 1.0, 1e-4);
     EXPECT_NEAR(result.flux.x / double(tau), 1.0, 1e-4);
     EXPECT_NEAR(result.flux.z / double(tau), 1.0, 1e-4);

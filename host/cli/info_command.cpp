@@ -40,9 +40,10 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                       << ", batch " << s.batch << ", update " << toString(s.update) << ", counting "
                       << toString(s.counting) << ", direct " << toString(s.direct) << "\n"
                       << "kernel options:\n";
-            for (const KernelOption& o : kernelOptions(scene, s)) std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
             try {
                 OpenClContext opencl(options->device);
+                for (const KernelOption& o : kernelOptions(scene, s, opencl.description()))
+                    std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
                 Renderer renderer(scene, s, opencl);
                 renderer.begin();
                 std::cout << "device:     " << opencl.description().name << "\n"

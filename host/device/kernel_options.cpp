@@ -6,7 +6,12 @@ namespace ppmcl {
 
 float rayEpsilon(const Scene& scene) { return 1e-5f * scene.extent(); }
 
-std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings) {
+bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device) {
+    return settings.doubleSums && device.fp64 && device.int64Atomics;
+}
+
+std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
+                                        const DeviceDescription& device) {
     std::vector<KernelOption> options;
     auto add = [&](bool condition, const std::string& define, const std::string& why) {
         if (condition) options.push_back({define, why});
@@ -21,6 +26,8 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
     add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
     add(settings.counting == CountingRule::Unit, "COUNTING_UNIT", "--counting unit: N += 1 per photon");
+    add(accumulatesInDouble(settings, device), "ACCUMULATE_DOUBLE",
+        "the device has cl_khr_fp64 and cl_khr_int64_base_atomics: batch sums in double");
     add(!settings.deposits, "NO_DEPOSITS", "--no-deposits: photons are traced but deposit nothing");
     add(true, "MAX_DEPTH=" + std::to_string(settings.maxDepth), "render.max_depth");
     std::ostringstream epsilon;

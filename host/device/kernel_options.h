@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "device/opencl_context.h"
 #include "scene/scene.h"
 
 namespace ppmcl {
@@ -13,7 +14,11 @@ struct KernelOption {
     std::string why;
 };
 
-std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings);
+std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
+                                        const DeviceDescription& device);
+
+// Whether HitPoint batch sums are doubles (device has cl_khr_fp64 and 64-bit atomics).
+bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device);
 std::string joinKernelOptions(const std::vector<KernelOption>& options); // "-D A -D B=1 ..."
 
 // Ray offsets and minimum distances, relative to the scene's size so scaled scenes agree.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <tuple>
 
 #include "device/kernel_launch.h"
@@ -27,7 +28,7 @@ cl::Buffer Renderer::upload(const char* what, const std::vector<T>& data, cl_mem
 
 void Renderer::begin() {
     auto start = Clock::now();
-    program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_)));
+    program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_, opencl_.description())));
     eyeKernel_ = cl::Kernel(program_, "eyePass");
     photonKernel_ = cl::Kernel(program_, "tracePhotons");
     endBatchKernel_ = cl::Kernel(program_, "endBatch");
@@ -145,8 +146,13 @@ uint64_t Renderer::step(uint64_t photons) {
             // Float sums are drained into double every batch so 10^9 small additions keep
             // their digits (PPM-MATH.md, "Where float32 breaks").
             readStates();
-            for (size_t i = 0; i < states_.size(); ++i)
-                fluxOverRadius2_[i] += glm::dvec3(states_[i].batchFlux.x, states_[i].batchFlux.y, states_[i].batchFlux.z);
+            bool wide = accumulatesInDouble(settings_, opencl_.description());
+            for (size_t i = 0; i < states_.size(); ++i) {
+                const HitPointState& s = states_[i];
+                glm::dvec3 sum(s.batchFlux.x, s.batchFlux.y, s.batchFlux.z);
+                if (wide) std::memcpy(&sum[0], s.batchFluxWide, 3 * sizeof(double));
+                fluxOverRadius2_[i] += sum;
+            }
         }
         setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
         enqueueKernel(queue, endBatchKernel_, states_.size());

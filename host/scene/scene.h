@@ -40,6 +40,7 @@ struct RenderSettings {
     int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 0;         // 0: the driver's choice
+    bool doubleSums = true;        // batch sums in double where the device can (else float)
 };
 
 struct CameraSpec {

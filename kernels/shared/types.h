@@ -75,12 +75,16 @@ typedef struct {
 } HitPoint;
 
 /* The progressive state of one HitPoint. Per-photon rule: count = photons accepted (k), and
- * batchFlux accumulates phi / R^2(k) (the invariant u = tau / R^2 of PPM-MATH.md), drained to
- * double on the host after every batch. Batch rule: count = photons accepted before this
- * batch, batchCount/batchFlux = M and tau_M of this batch, radius2 and flux = R^2 and tau. */
+ * the batch sum accumulates phi / R^2(k) (the invariant u = tau / R^2 of PPM-MATH.md), drained
+ * to double on the host after every batch. Batch rule: count = photons accepted before this
+ * batch, batchCount and the batch sum = M and tau_M of this batch, radius2 and flux = R^2 and
+ * tau. The batch sum is batchFluxWide (IEEE doubles, as bits) where the device has fp64 and
+ * 64-bit atomics (ACCUMULATE_DOUBLE), else the float batchFlux: a float sum of 10^6 photons at
+ * one HitPoint loses about 0.1 % (tests/test_stability.cpp). */
 typedef struct {
     float4 batchFlux;
     float4 flux;
+    ulong batchFluxWide[4];
     uint count;
     uint batchCount;
     float radius2;

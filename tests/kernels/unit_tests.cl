@@ -64,3 +64,23 @@ __kernel void feedOneHitPoint(__global HitPointState* state, float distance2, fl
     if (get_global_id(0) < photons)
         updateHitPoint(state, distance2, flux.xyz, radius2Table, tableSize, scheduleA, scheduleB);
 }
+
+/* As if m photons of the given flux had arrived in this batch (the batch rule's sums). */
+__kernel void addBatch(__global HitPointState* state, uint m, float4 flux) {
+    state->batchCount += m;
+#ifdef ACCUMULATE_DOUBLE
+    float components[3] = {flux.x, flux.y, flux.z};
+    for (int c = 0; c < 3; ++c)
+        state->batchFluxWide[c] = as_ulong(as_double(state->batchFluxWide[c]) + (double)components[c] * m);
+#else
+    state->batchFlux += flux * (float)m;
+#endif
+}
+
+/* The first random number of photon streams[i], to check that 64-bit stream indices differ. */
+__kernel void firstRandom(__global const ulong* streams, __global uint* out, ulong seed, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    Rng rng = rngCreate(seed, streams[i]);
+    out[i] = rngNextUint(&rng);
+}

@@ -1,0 +1,420 @@
+// Numerical stability: the estimator where float32 breaks (shared/PPM-MATH.md), parameters at
+// their edges, scaled scenes, geometric edge cases, energy balance, and random scenes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <fstream>
+#include <random>
+
+#include "film/metrics.h"
+#include "kernels/shared/estimator.h"
+#include "opencl_fixture.h"
+#include "render/radius_schedule.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+
+using namespace ppmcl;
+using namespace ppmcl::testing;
+using nlohmann::json;
+
+namespace {
+
+// Sum over k < K of 1 / R^2(k) in closed form: with R^2(k) = R0^2 G(k+a) G(b) / (G(a) G(k+b)),
+// sum_{k<K} G(k+b)/G(k+a) = [G(K+b)/G(K+a-1) - G(b)/G(a-1)] / (b - a + 1)  (telescoping).
+long double referenceFluxOverRadius2(double r0, double alpha, CountingRule counting, unsigned long long K) {
+    long double a = counting == CountingRule::Unit ? alpha : 1.0L, b = counting == CountingRule::Unit ? 1.0L : 1.0L / alpha;
+    long double head = std::exp(std::lgamma(K + b) - std::lgamma(K + a - 1));
+    long double tail = a == 1.0L ? 0.0L : std::tgamma(b) / std::tgamma(a - 1); // 1/G(0) = 0
+    long double sum = (head - tail) / (b - a + 1);
+    return sum * std::tgamma(a) / (std::tgamma(b) * r0 * r0);
+}
+
+Image render(const Scene& scene, const RenderSettings& settings) {
+    Renderer renderer(scene, settings, context());
+    renderer.begin();
+    while (!renderer.finished()) renderer.step(settings.batch);
+    return renderer.snapshot();
+}
+
+void expectFiniteNonNegative(const Image& image, const std::string& what) {
+    for (float v : image.rgb) {
+        ASSERT_TRUE(std::isfinite(v)) << what;
+        ASSERT_GE(v, 0.0f) << what;
+    }
+}
+
+Image blockMeans(const Image& image, int b) {
+    Image out(image.width / b, image.height / b);
+    for (int y = 0; y < out.height * b; ++y)
+        for (int x = 0; x < out.width * b; ++x)
+            for (int c = 0; c < 3; ++c) out.pixel(x / b, y / b)[c] += image.pixel(x, y)[c] / float(b * b);
+    return out;
+}
+
+Scene smallScene(const std::string& name, int width, int height, uint64_t photons) {
+    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/" + name + ".json");
+    scene.camera.width = width;
+    scene.camera.height = height;
+    scene.render.photons = photons;
+    scene.render.batch = std::min<uint64_t>(photons, 500'000);
+    return scene;
+}
+
+// Every length times s, intensities and powers times s^2: the same image in other units.
+Scene scaled(Scene scene, float s) {
+    scene.camera.eye *= s;
+    scene.camera.lookAt *= s;
+    for (Primitive& p : scene.primitives) {
+        p.a = float4{p.a.x * s, p.a.y * s, p.a.z * s, p.a.w * s};
+        p.edge1 = float4{p.edge1.x * s, p.edge1.y * s, p.edge1.z * s, 0};
+        p.edge2 = float4{p.edge2.x * s, p.edge2.y * s, p.edge2.z * s, 0};
+    }
+    for (Light& l : scene.lights) {
+        l.position = float4{l.position.x * s, l.position.y * s, l.position.z * s, l.position.w * s};
+        float s2 = s * s;
+        l.power = float4{l.power.x * s2, l.power.y * s2, l.power.z * s2, 0};
+        if (l.type == LIGHT_POINT) l.radiance = float4{l.radiance.x * s2, l.radiance.y * s2, l.radiance.z * s2, 0};
+    }
+    scene.render.initialRadius *= s;
+    finalizeScene(scene);
+    return scene;
+}
+
+} // namespace
+
+// 10^8 photons, one at a time, into one HitPoint, drained per chunk of 4M (a batch in which
+// this HitPoint gets every photon: the worst case). Returns the largest relative error of
+// the flux sum at any decade; R^2 and the count are checked on the way.
+double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON", allowDoubleSums);
+    cl::Kernel feed(program, "feedOneHitPoint");
+    const double r0 = 1.0, alpha = 0.5;
+    RadiusSchedule schedule = makeRadiusSchedule(r0, alpha, counting);
+    cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>(1));
+    long double drained = 0;
+    unsigned long long fed = 0;
+    double worst = 0;
+    for (unsigned long long decade = 10; decade <= 100'000'000ULL; decade *= 10) {
+        while (fed < decade) {
+            unsigned chunk = unsigned(std::min<unsigned long long>(decade - fed, 4'000'000));
+            run(feed, chunk, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
+                cl_uint(chunk));
+            HitPointState s = read<HitPointState>(state, 1)[0];
+            drained += allowDoubleSums ? batchSum(s, 0) : s.batchFlux.x;
+            s.batchFlux = float4{0, 0, 0, 0};
+            std::fill(std::begin(s.batchFluxWide), std::end(s.batchFluxWide), 0);
+            context().queue().enqueueWriteBuffer(state, CL_TRUE, 0, sizeof s, &s);
+            fed += chunk;
+        }
+        HitPointState s = read<HitPointState>(state, 1)[0];
+        EXPECT_EQ(s.count, fed);
+        double radius2 = radius2AfterPhotons(s.count, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+        EXPECT_NEAR(radius2 / double(referenceRadius2(r0, alpha, counting, fed)), 1.0, 1e-3) << fed << " photons";
+        worst = std::max(worst, std::fabs(double(drained / referenceFluxOverRadius2(r0, alpha, counting, fed)) - 1));
+    }
+    // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now:
+    float n = 1e8f, ratio = (n + float(alpha)) / (n + 1.0f);
+    EXPECT_EQ(ratio, 1.0f) << "the hazard this test guards against";
+    EXPECT_LT(radius2AfterPhotons(100'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b),
+              radius2AfterPhotons(50'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b));
+    return worst;
+}
+
+class LongRunPerPhoton : public ::testing::TestWithParam<CountingRule> {};
+
+TEST_P(LongRunPerPhoton, StaysOnTheDoublePrecisionReference) {
+    if (!doubleSums()) GTEST_SKIP() << "device without fp64 and 64-bit atomics: see FloatSumsLoseDigits";
+    EXPECT_LT(longRunPerPhoton(GetParam(), true), 1e-3);
+}
+
+// The float fallback (devices without fp64 or 64-bit atomics) and the naive renderer: a
+// float sum of millions of photons at one HitPoint drifts past 1e-3. This is why the batch
+// sums are doubles where the device allows, and drained every batch on the host.
+TEST_P(LongRunPerPhoton, FloatSumsLoseDigits) { EXPECT_GT(longRunPerPhoton(GetParam(), false), 1e-3); }
+
+INSTANTIATE_TEST_SUITE_P(Counting, LongRunPerPhoton, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+
+// 10^9 photons in batches into one HitPoint (the batch rule's shrink, batch by batch).
+class LongRunBatch : public ::testing::TestWithParam<CountingRule> {};
+
+TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
+    CountingRule counting = GetParam();
+    cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : ""));
+    cl::Kernel add(program, "addBatch"), endBatch(program, "endBatch");
+    const double r0 = 1.0, alpha = 0.5;
+    HitPointState initial{};
+    initial.radius2 = float(r0 * r0);
+    cl::Buffer state = buffer(std::vector<HitPointState>{initial});
+    long double radius2 = r0 * r0, tau = 0, n = 0;
+    unsigned long long fed = 0, nextDecade = 10;
+    while (fed < 1'000'000'000ULL) {
+        unsigned m = unsigned(std::max<unsigned long long>(1, fed / 20)); // batches grow with the count, as photons do
+        m = unsigned(std::min<unsigned long long>(m, 1'000'000'000ULL - fed));
+        run(add, 1, state, cl_uint(m), float4{1, 1, 1, 0});
+        run(endBatch, 1, state, cl_uint(1), float(alpha));
+        long double ratio = (n + alpha * m) / (n + m);
+        radius2 *= ratio;
+        tau = (tau + m) * ratio;
+        n += counting == CountingRule::Unit ? m : alpha * m;
+        fed += m;
+        if (fed >= nextDecade) {
+            HitPointState s = read<HitPointState>(state, 1)[0];
+            EXPECT_EQ(s.count, fed);
+            EXPECT_NEAR(s.radius2 / double(radius2), 1.0, 1e-3) << fed << " photons";
+            EXPECT_NEAR(s.flux.x / double(tau), 1.0, 1e-3) << fed << " photons";
+            nextDecade *= 10;
+        }
+    }
+    EXPECT_LT(double(radius2), 1e-3); // it did shrink, far past where float ratios round to 1 per photon
+}
+
+INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+
+TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");
+    cl::Kernel feed(program, "feedOneHitPoint");
+    RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
+    HitPointState nearlyFull{};
+    nearlyFull.count = COUNT_SATURATED - 3;
+    cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>{nearlyFull});
+    run(feed, 100, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b, cl_uint(100));
+    HitPointState s = read<HitPointState>(state, 1)[0];
+    EXPECT_EQ(s.count, COUNT_SATURATED);
+    EXPECT_GT(batchSum(s, 0), 0.0);
+    EXPECT_TRUE(std::isfinite(batchSum(s, 0)));
+    EXPECT_EQ(saturatingAdd(COUNT_SATURATED - 5, 10), COUNT_SATURATED);
+    EXPECT_EQ(saturatingAdd(7, 10), 17u);
+}
+
+TEST(Counters, PhotonStreamsBeyondTwoToThe32AreDistinct) {
+    cl::Program program = buildUnitTestProgram("");
+    cl::Kernel first(program, "firstRandom");
+    std::vector<cl_ulong> streams;
+    for (cl_ulong i = 0; i < 1000; ++i) {
+        streams.push_back(i);
+        streams.push_back(i + (cl_ulong(1) << 32)); // a 32-bit index would repeat photon i here
+    }
+    cl::Buffer out(context().context(), CL_MEM_WRITE_ONLY, streams.size() * sizeof(cl_uint));
+    run(first, streams.size(), buffer(streams), out, cl_ulong(1), cl_int(streams.size()));
+    auto values = read<cl_uint>(out, streams.size());
+    int same = 0;
+    for (size_t i = 0; i < values.size(); i += 2) same += values[i] == values[i + 1];
+    EXPECT_LE(same, 1);
+    static_assert(sizeof(RenderStats::photonsEmitted) == 8, "photons emitted are counted in 64 bits");
+}
+
+TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
+    Scene scene = smallScene("sphere", 48, 36, 200'000);
+    for (double alpha : {0.01, 0.1, 0.5, 0.9, 0.99})
+        for (CountingRule counting : {CountingRule::Unit, CountingRule::Alpha})
+            for (UpdateRule update : {UpdateRule::PerPhoton, UpdateRule::Batch}) {
+                RenderSettings settings = scene.render;
+                settings.alpha = alpha;
+                settings.counting = counting;
+                settings.update = update;
+                expectFiniteNonNegative(render(scene, settings), "alpha " + std::to_string(alpha));
+            }
+    for (double radius : {1e-4, 1e-2, 1.0, 10.0 * scene.extent()}) {
+        RenderSettings settings = scene.render;
+        settings.initialRadius = radius;
+        expectFiniteNonNegative(render(scene, settings), "radius " + std::to_string(radius));
+    }
+}
+
+TEST(Parameters, EveryAlphaConvergesToTheSameFloor) {
+    // Where theory says so (a smooth irradiance), every alpha gives the closed form.
+    json floor = json::parse(R"({
+      "camera": {"eye": [0, 4, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 20, "width": 8, "height": 8},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+      "shapes": [{"type": "quad", "corner": [-10, 0, -10], "edge1": [0, 0, 20], "edge2": [20, 0, 0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [0, 2, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 4000000, "initial_radius": 0.2, "batch": 1000000}
+    })");
+    Scene scene = parseScene(floor.dump(), "floor.json");
+    for (double alpha : {0.3, 0.6, 0.9}) {
+        RenderSettings settings = scene.render;
+        settings.alpha = alpha;
+        Renderer renderer(scene, settings, context());
+        renderer.begin();
+        while (!renderer.finished()) renderer.step(settings.batch);
+        Image image = renderer.snapshot();
+        double ratio = 0;
+        for (const HitPoint& h : renderer.hitPoints()) {
+            double d2 = h.position.x * h.position.x + 4 + h.position.z * h.position.z;
+            ratio += image.rgb[size_t(h.pixel) * 3] / (0.5 / M_PI * 10 * (2 / std::sqrt(d2)) / d2) / renderer.hitPoints().size();
+        }
+        EXPECT_NEAR(ratio, 1.0, 0.01) << "alpha " << alpha;
+    }
+}
+
+TEST(Scale, SphereInMillimetresAndKilometresIsTheSameImage) {
+    Scene scene = smallScene("sphere", 96, 72, 2'000'000);
+    scene.render.initialRadius = 0.1;
+    scene.render.direct = DirectLight::Rays;
+    Image reference = blockMeans(render(scene, scene.render), 4);
+    for (float s : {1e-3f, 1e3f}) {
+        Scene other = scaled(scene, s);
+        Image image = blockMeans(render(other, other.render), 4);
+        expectFiniteNonNegative(image, "scale " + std::to_string(s));
+        EXPECT_LT(compareImages(image, reference).relMse, 2e-3) << "scale " << s;
+    }
+}
+
+TEST(Energy, ClosedDiffuseSphereWithALightInside) {
+    // Radiance everywhere on the inside of a closed Lambertian sphere (albedo rho, radius r)
+    // with an isotropic point light I at its centre: rho I / (pi r^2 (1 - rho)), all bounces.
+    json sphere = json::parse(R"({
+      "camera": {"eye": [0, 0, 0.5], "look_at": [0, 0, -1], "fov_y": 60, "width": 16, "height": 16},
+      "materials": {"wall": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 2, "material": "wall"}],
+      "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 4000000, "initial_radius": 0.3, "alpha": 0.8, "batch": 1000000, "max_depth": 32}
+    })");
+    Scene scene = parseScene(sphere.dump(), "sphere.json");
+    double expected = 0.5 * 10 / (M_PI * 4 * 0.5); // truncated at depth 32: rho^32 ~ 2e-10
+    for (DirectLight direct : {DirectLight::Photons, DirectLight::Rays}) {
+        RenderSettings settings = scene.render;
+        settings.direct = direct;
+        Image image = render(scene, settings);
+        double mean = 0;
+        for (float v : image.rgb) mean += v / image.rgb.size();
+        EXPECT_NEAR(mean / expected, 1.0, 0.02) << "direct " << toString(direct);
+    }
+}
+
+TEST(Energy, ClearGlassBallAroundTheLightLosesNothing) {
+    // A point light at the centre of a clear glass ball: rays leave it radially, and what the
+    // surface reflects crosses the centre and leaves on the other side, so T / (1 - R) = 1:
+    // the floor sees exactly what it sees without the ball (photon mapping carries it all).
+    // The camera is below the ball, so no eye ray passes through it.
+    json base = json::parse(R"({
+      "camera": {"eye": [0, 1.5, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 60, "width": 16, "height": 16},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}, "glass": {"type": "glass", "ior": 1.5}},
+      "shapes": [{"type": "quad", "corner": [-10, 0, -10], "edge1": [0, 0, 20], "edge2": [20, 0, 0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [0, 2, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 4000000, "initial_radius": 0.2, "alpha": 0.8, "batch": 1000000, "max_depth": 32}
+    })");
+    json withBall = base;
+    withBall["shapes"].push_back({{"type", "sphere"}, {"center", {0, 2, 0}}, {"radius", 0.3}, {"material", "glass"}});
+    Scene open = parseScene(base.dump(), "open.json"), enclosed = parseScene(withBall.dump(), "ball.json");
+    Image a = render(open, open.render), b = render(enclosed, enclosed.render);
+    double sumA = 0, sumB = 0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) { sumA += a.rgb[i]; sumB += b.rgb[i]; }
+    EXPECT_NEAR(sumB / sumA, 1.0, 0.01);
+}
+
+TEST(Geometry, EdgeCasesRenderFinite) {
+    // Tangent and grazing rays, total internal reflection, nested and touching glass,
+    // a light inside glass, a camera inside a glass sphere: finite, non-negative, lit.
+    const char* scenes[] = {
+        R"({"camera": {"eye": [0, 1, 6], "look_at": [0, 1, 0], "fov_y": 40, "width": 32, "height": 24},
+            "materials": {"floor": {"type": "diffuse", "albedo": [0.8,0.8,0.8]}, "glass": {"type": "glass", "ior": 1.5},
+                          "dense": {"type": "glass", "ior": 2.4}},
+            "shapes": [{"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"},
+                       {"type": "sphere", "center": [0,1,0], "radius": 1, "material": "glass"},
+                       {"type": "sphere", "center": [0,1,0], "radius": 0.5, "material": "dense"},
+                       {"type": "sphere", "center": [2,1,0], "radius": 1, "material": "glass"}],
+            "lights": [{"type": "point", "position": [0,1,0], "intensity": [50,50,50]},
+                       {"type": "sphere", "center": [3,5,2], "radius": 0.3, "power": [500,500,500]}]})",
+        R"({"camera": {"eye": [0, 1, 0.2], "look_at": [0, 0, -3], "fov_y": 90, "width": 32, "height": 24},
+            "materials": {"floor": {"type": "diffuse", "albedo": [0.8,0.8,0.8]}, "glass": {"type": "glass", "ior": 1.5},
+                          "mirror": {"type": "mirror"}},
+            "shapes": [{"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"},
+                       {"type": "sphere", "center": [0,1,0], "radius": 1, "material": "glass"},
+                       {"type": "quad", "corner": [-8,0,-3], "edge1": [16,0,0], "edge2": [0,4,0], "material": "mirror"}],
+            "lights": [{"type": "point", "position": [0,3.5,0], "intensity": [50,50,50]}]})",
+        // the light grazes the floor: every photon arrives at a grazing angle
+        R"({"camera": {"eye": [0, 3, 3], "look_at": [0, 0, 0], "fov_y": 60, "width": 32, "height": 24},
+            "materials": {"floor": {"type": "diffuse", "albedo": [0.8,0.8,0.8]}},
+            "shapes": [{"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"}],
+            "lights": [{"type": "point", "position": [-6,0.001,0], "intensity": [50,50,50]}]})"};
+    for (const char* text : scenes) {
+        Scene scene = parseScene(text, "edge.json");
+        for (DirectLight direct : {DirectLight::Photons, DirectLight::Rays}) {
+            RenderSettings settings = scene.render;
+            settings.photons = 300'000;
+            settings.batch = 100'000;
+            settings.initialRadius = 0.2;
+            settings.direct = direct;
+            Image image = render(scene, settings);
+            expectFiniteNonNegative(image, text);
+            double sum = 0;
+            for (float v : image.rgb) sum += v;
+            EXPECT_GT(sum, 0.0) << text;
+        }
+    }
+}
+
+TEST(Geometry, NoSelfIntersectionAcneOnAFloor) {
+    // Shadow rays leave the floor they start on: with direct light by rays the floor is exact,
+    // so any pixel darker than the closed form by more than rounding is acne.
+    json floor = json::parse(R"({
+      "camera": {"eye": [0, 0.5, 6], "look_at": [0, 0, 0], "fov_y": 50, "width": 64, "height": 48},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+      "shapes": [{"type": "quad", "corner": [-1000, 0, -1000], "edge1": [0, 0, 2000], "edge2": [2000, 0, 0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [0, 2, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 1000, "direct": "rays"}
+    })");
+    Scene scene = parseScene(floor.dump(), "floor.json");
+    Renderer renderer(scene, scene.render, context());
+    renderer.begin();
+    Image image = renderer.snapshot();
+    int checked = 0;
+    for (const HitPoint& h : renderer.hitPoints()) {
+        double dx = h.position.x, dz = h.position.z, d2 = dx * dx + 4 + dz * dz;
+        double expected = 0.5 / M_PI * 10 * (2 / std::sqrt(d2)) / d2;
+        EXPECT_NEAR(image.rgb[size_t(h.pixel) * 3] / expected, 1.0, 1e-3) << "pixel " << h.pixel;
+        ++checked;
+    }
+    EXPECT_GT(checked, 64 * 20);
+}
+
+TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<double> u(0, 1);
+    auto vec = [&](double lo, double hi) { return json::array({lo + (hi - lo) * u(rng), lo + (hi - lo) * u(rng), lo + (hi - lo) * u(rng)}); };
+    std::string meshPath = ::testing::TempDir() + "/random-mesh.obj";
+    std::ofstream(meshPath) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    const int count = std::getenv("PPMCL_RANDOM_SCENES") ? std::atoi(std::getenv("PPMCL_RANDOM_SCENES")) : 200;
+    for (int n = 0; n < count; ++n) {
+        json scene;
+        scene["camera"] = {{"eye", vec(-4, 4)}, {"look_at", vec(-1, 1)}, {"fov_y", 20 + 100 * u(rng)}, {"width", 24}, {"height", 16}};
+        scene["materials"] = {{"diffuse", {{"type", "diffuse"}, {"albedo", vec(0, 1)}}},
+                              {"mirror", {{"type", "mirror"}, {"reflectance", vec(0, 1)}}},
+                              {"glass", {{"type", "glass"}, {"ior", 1 + 2 * u(rng)}, {"tint", vec(0, 1)}}}};
+        const char* materials[] = {"diffuse", "mirror", "glass"};
+        json shapes = json::array();
+        int shapeCount = 1 + int(u(rng) * 5);
+        for (int s = 0; s < shapeCount; ++s) {
+            const char* material = materials[int(u(rng) * 3)];
+            double kind = u(rng);
+            if (kind < 0.4)
+                shapes.push_back({{"type", "sphere"}, {"center", vec(-2, 2)}, {"radius", 0.05 + 2 * u(rng)}, {"material", material}});
+            else if (kind < 0.8)
+                shapes.push_back({{"type", "quad"}, {"corner", vec(-3, 3)}, {"edge1", vec(-4, 4)}, {"edge2", vec(-4, 4)}, {"material", material}});
+            else
+                shapes.push_back({{"type", "mesh"}, {"file", meshPath}, {"scale", 0.1 + 3 * u(rng)}, {"translate", vec(-2, 2)}, {"material", material}});
+        }
+        scene["shapes"] = shapes;
+        json lights = json::array();
+        int lightCount = 1 + int(u(rng) * 2);
+        for (int l = 0; l < lightCount; ++l) {
+            if (u(rng) < 0.5) lights.push_back({{"type", "point"}, {"position", vec(-4, 4)}, {"intensity", vec(0, 100)}});
+            else lights.push_back({{"type", "sphere"}, {"center", vec(-4, 4)}, {"radius", 0.01 + u(rng)}, {"power", vec(0, 1000)}});
+        }
+        scene["lights"] = lights;
+        scene["render"] = {{"photons", 20000}, {"batch", 10000}, {"alpha", 0.05 + 0.9 * u(rng)},
+                           {"initial_radius", std::pow(10.0, -3 + 3 * u(rng))}, {"max_depth", 1 + int(u(rng) * 12)},
+                           {"update", u(rng) < 0.5 ? "photon" : "batch"}, {"counting", u(rng) < 0.5 ? "unit" : "alpha"},
+                           {"direct", u(rng) < 0.5 ? "photons" : "rays"}};
+        Scene parsed;
+        try {
+            parsed = parseScene(scene.dump(), "random.json");
+        } catch (const SceneError&) {
+            continue; // e.g. a degenerate random quad or an up vector along the view: refused, rightly
+        }
+        expectFiniteNonNegative(render(parsed, parsed.render), scene.dump());
+        if (HasFatalFailure()) return;
+    }
+}
