@@ -137,6 +137,8 @@ TEST(SceneLoader, MeshesLoadRelativeToTheSceneFile) {
     std::ofstream(directory + "/triangle.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n";
     std::ofstream(directory + "/broken.obj") << "v 0 0 0\nv 1 0\nf 1 2 7\n";
     std::ofstream(directory + "/flat.obj") << "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n";
+    // Found by the fuzzer: a face index whose 3x overflowed int.
+    std::ofstream(directory + "/huge-index.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 747385740\n";
     json scene = validScene();
     scene["shapes"].push_back({{"type", "mesh"}, {"file", "triangle.obj"}, {"material", "floor"}, {"scale", 2},
                                {"translate", {0, 1, 0}}});
@@ -145,7 +147,7 @@ TEST(SceneLoader, MeshesLoadRelativeToTheSceneFile) {
     ASSERT_EQ(loaded.triangleCount(), 2);
     EXPECT_FLOAT_EQ(loaded.primitives[2].a.y, 1.0f);
     EXPECT_FLOAT_EQ(loaded.primitives[2].edge1.x, 2.0f);
-    for (const char* bad : {"broken.obj", "flat.obj"}) {
+    for (const char* bad : {"broken.obj", "flat.obj", "huge-index.obj"}) {
         scene["shapes"][2]["file"] = bad;
         std::ofstream(directory + "/mesh-scene.json") << scene.dump();
         try {

@@ -26,8 +26,10 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
             glm::vec3 v[3];
             for (int k = 0; k < 3; ++k) {
                 int index = indices[f + k].vertex_index;
-                if (index < 0 || size_t(3 * index + 2) >= positions.size()) fail("a face refers to a missing vertex");
-                v[k] = glm::vec3(positions[3 * index], positions[3 * index + 1], positions[3 * index + 2]) * scale + translate;
+                // In size_t: 3 * index overflows int for indices past 715 million (found by the fuzzer).
+                size_t first = 3 * size_t(index);
+                if (index < 0 || first + 2 >= positions.size()) fail("a face refers to a missing vertex");
+                v[k] = glm::vec3(positions[first], positions[first + 1], positions[first + 2]) * scale + translate;
                 if (!std::isfinite(v[k].x) || !std::isfinite(v[k].y) || !std::isfinite(v[k].z))
                     fail("a vertex is not a finite number");
             }
