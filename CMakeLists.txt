@@ -55,6 +55,7 @@ add_library(ppmcl_core STATIC
   host/device/opencl_context.cpp
   host/device/kernel_options.cpp
   host/device/tuning_cache.cpp
+  host/device/disk_cache.cpp
   host/render/radius_schedule.cpp
   host/render/renderer.cpp
   host/film/image.cpp

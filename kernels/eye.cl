@@ -61,12 +61,17 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         float3 facing = entering ? normal : -normal;
 
         if (material->type == MATERIAL_DIFFUSE) {
+            float3 weight = ray.weight * material->color.xyz * (1.0f / PI_F);
+#ifndef STORE_ZERO_WEIGHT
+            /* A black surface reflects nothing: its HitPoint would only slow the photon pass. */
+            if (weight.x == 0.0f && weight.y == 0.0f && weight.z == 0.0f) continue;
+#endif
             uint index = atomic_inc(hitPointCount);
             if (index < capacity) {
                 __global HitPoint* hitPoint = hitPoints + index;
                 hitPoint->position = (float4)(point, 0.0f);
                 hitPoint->normal = (float4)(facing, 0.0f);
-                hitPoint->weight = (float4)(ray.weight * material->color.xyz * (1.0f / PI_F), 0.0f);
+                hitPoint->weight = (float4)(weight, 0.0f);
                 hitPoint->pixel = pixel;
             }
             continue;

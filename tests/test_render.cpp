@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "film/metrics.h"
@@ -151,4 +152,59 @@ TEST(Render, BatchSizeDoesNotChangeTheImage) {
     b.update = a.update = UpdateRule::Batch;
     ImageError error = compareImages(blockMeans(render(scene, b), 4), blockMeans(render(scene, a), 4));
     EXPECT_LT(error.relMse, 1e-3);
+}
+
+TEST(Skips, NoSkipGivesTheSameImage) {
+    Scene scene = smallSphere();
+    RenderSettings skipping = scene.render, everything = scene.render;
+    everything.skips = Skips{false, false, false, false};
+    Image a = blockMeans(render(scene, skipping), 8), b = blockMeans(render(scene, everything), 8);
+    EXPECT_LT(compareImages(a, b).relMse, 2e-3);
+}
+
+TEST(Skips, PhotonPassIsSkippedWhereNothingCanBounceLight) {
+    Scene floor = floorScene(); // one plane under a point light: no indirect light exists
+    ASSERT_FALSE(floor.canInterreflect());
+    EXPECT_TRUE(smallSphere().canInterreflect());
+    RenderSettings skipping = floor.render, tracing = floor.render;
+    skipping.direct = tracing.direct = DirectLight::Rays;
+    skipping.photons = tracing.photons = 1'000'000;
+    tracing.skips.photonPass = false;
+    Renderer renderer(floor, skipping, ppmcl::testing::context());
+    renderer.begin();
+    EXPECT_FALSE(renderer.photonPassNeeded());
+    while (!renderer.finished()) renderer.step(skipping.batch);
+    EXPECT_EQ(renderer.stats().photonsAccepted, 0u);
+    Image skipped = renderer.snapshot(), traced = render(floor, tracing);
+    EXPECT_LT(compareImages(skipped, traced).relMse, 1e-9); // photons carried nothing: identical
+}
+
+TEST(Skips, BlackSurfacesStoreNoHitPoints) {
+    Scene scene = smallSphere();
+    scene.materials[scene.primitives[0].type == PRIMITIVE_QUAD ? scene.primitives[0].material : scene.primitives[1].material].color =
+        float4{0, 0, 0, 0};
+    RenderSettings skipping = scene.render, storing = scene.render;
+    skipping.photons = storing.photons = 200'000;
+    storing.skips.zeroWeight = false;
+    Renderer a(scene, skipping, ppmcl::testing::context()), b(scene, storing, ppmcl::testing::context());
+    a.begin();
+    b.begin();
+    EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints / 10);
+    while (!a.finished()) a.step(skipping.batch);
+    while (!b.finished()) b.step(storing.batch);
+    EXPECT_LT(compareImages(a.snapshot(), b.snapshot()).relMse, 1e-9);
+}
+
+TEST(Skips, SecondBuildComesFromTheProgramCache) {
+    std::string directory = ::testing::TempDir() + "/ppmcl-program-cache";
+    std::filesystem::remove_all(directory);
+    setenv("XDG_CACHE_HOME", directory.c_str(), 1);
+    OpenClContext& opencl = ppmcl::testing::context();
+    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=3 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    EXPECT_FALSE(opencl.lastBuildWasCached());
+    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=3 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    EXPECT_TRUE(opencl.lastBuildWasCached());
+    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=4 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    EXPECT_FALSE(opencl.lastBuildWasCached()) << "other options, another program";
+    unsetenv("XDG_CACHE_HOME");
 }

@@ -47,7 +47,15 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 Renderer renderer(scene, s, opencl);
                 renderer.begin();
                 std::cout << "device:     " << opencl.description().name << "\n"
-                          << "HitPoints:  " << renderer.stats().hitPoints << "\n";
+                          << "HitPoints:  " << renderer.stats().hitPoints << "\n"
+                          << "skipped:\n";
+                auto line = [](bool on, const char* what) { std::cout << "  " << (on ? "yes  " : "no   ") << what << "\n"; };
+                line(true, "kernel code for absent shapes, materials and lights (the -D options above)");
+                line(s.skips.programCache && opencl.lastBuildWasCached(), "kernel compilation: the program binary came from the disk cache");
+                line(s.skips.refit, "kd-tree subtrees whose current radii cannot reach a photon (refit between batches)");
+                line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
+                line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
+                line(s.skips.zeroWeight, "HitPoints on black surfaces");
             } catch (const OpenClError& e) {
                 std::cerr << "ppmcl: " << e.what() << "\n";
                 return ExitOpenCl;

@@ -33,6 +33,8 @@ void RenderFlags::add(CLI::App* command) {
     command->add_option("--direct", direct, "photons (pure photon mapping) or rays (shadow rays at HitPoints)");
     command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
     command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
+    command->add_flag("--no-skip{all}", noSkip,
+                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache");
 }
 
 [[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
@@ -90,6 +92,15 @@ void RenderFlags::apply(RenderSettings& s) const {
         s.workGroupSize = int(*n);
     }
     if (noDeposits) s.deposits = false;
+    for (const std::string& item : noSkip) {
+        Skips& k = s.skips;
+        if (item == "all") k = Skips{false, false, false, false};
+        else if (item == "refit") k.refit = false;
+        else if (item == "photon-pass") k.photonPass = false;
+        else if (item == "zero-weight") k.zeroWeight = false;
+        else if (item == "program-cache") k.programCache = false;
+        else fail("no-skip", item, "all, refit, photon-pass, zero-weight or program-cache");
+    }
     if (!update.empty()) {
         if (update != "photon" && update != "batch") fail("update", update, "photon or batch");
         s.update = update == "photon" ? UpdateRule::PerPhoton : UpdateRule::Batch;

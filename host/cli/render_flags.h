@@ -11,6 +11,7 @@ namespace ppmcl {
 struct RenderFlags {
     std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup;
     bool noDeposits = false;
+    std::vector<std::string> noSkip; // "all" or item names
 
     void add(CLI::App* command);
     // Checks and applies the given flags; throws SceneError naming the flag.

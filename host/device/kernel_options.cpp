@@ -34,6 +34,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     epsilon.precision(9);
     epsilon << rayEpsilon(scene) << "f";
     add(true, "RAY_EPSILON=" + epsilon.str(), "1e-5 of the scene's bounding-box diagonal");
+    add(!settings.skips.zeroWeight, "STORE_ZERO_WEIGHT", "--no-skip=zero-weight: HitPoints of black surfaces are stored too");
     add(true, "MIN_PATH_WEIGHT=1e-4f", "eye branches that carry less are not followed");
     return options;
 }

@@ -1,5 +1,7 @@
 #include "device/opencl_context.h"
 
+#include "device/disk_cache.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <set>
@@ -52,6 +54,7 @@ std::vector<DeviceDescription> listDevices() {
             d.platform = platform.getInfo<CL_PLATFORM_NAME>();
             d.name = device.getInfo<CL_DEVICE_NAME>();
             d.version = device.getInfo<CL_DEVICE_VERSION>();
+            d.driver = device.getInfo<CL_DRIVER_VERSION>();
             cl_device_type type = device.getInfo<CL_DEVICE_TYPE>();
             d.type = type & CL_DEVICE_TYPE_GPU ? "GPU" : type & CL_DEVICE_TYPE_CPU ? "CPU" : "other";
             d.globalMemory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
@@ -108,24 +111,45 @@ OpenClContext::OpenClContext(const std::string& requested) {
 cl::Buffer OpenClContext::createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData) {
     cl_ulong limit = description_.maxAllocation;
     if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB")) limit = std::min<cl_ulong>(limit, std::stoull(cap) << 20);
-    auto refuse = [&](const std::string& why) {
-        throw OpenClError("cannot allocate " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB for " + what + " on " +
+    auto refusal = [&](const std::string& why) {
+        return OpenClError("cannot allocate " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB for " + what + " on " +
                           description_.name + " (" + why + "); lower the resolution or use a device with more memory");
     };
-    if (bytes > limit) refuse("its largest allocation is " + std::to_string(limit >> 20) + " MiB");
+    if (bytes > limit) throw refusal("its largest allocation is " + std::to_string(limit >> 20) + " MiB");
     try {
         return cl::Buffer(context_, flags | (hostData ? CL_MEM_COPY_HOST_PTR : 0), std::max<size_t>(1, bytes), hostData);
     } catch (const cl::Error& e) {
-        refuse(describeClError(e));
+        throw refusal(describeClError(e));
     }
 }
 
 cl::Program OpenClContext::buildProgram(const std::string& mainFile, const std::string& options,
                                         const std::vector<EmbeddedSource>& extraSources) const {
     std::string source = expandKernelSource(mainFile, extraSources);
+    std::string flags = "-cl-std=CL1.2 " + options;
+    const char* cacheSetting = std::getenv("PPMCL_PROGRAM_CACHE");
+    bool useCache = programCache_ && !(cacheSetting && std::string(cacheSetting) == "0");
+    std::string key = programCacheKey(description_.name, description_.driver, flags, source);
+    lastBuildWasCached_ = false;
+    if (useCache) {
+        if (auto binary = loadProgramBinary(key)) {
+            try {
+                cl::Program cached(context_, {description_.device}, {*binary});
+                cached.build(std::vector<cl::Device>{description_.device}, flags.c_str());
+                lastBuildWasCached_ = true;
+                return cached;
+            } catch (const cl::Error&) {
+                // A stale or foreign binary: build from source below and replace it.
+            }
+        }
+    }
     cl::Program program(context_, source);
     try {
-        program.build(std::vector<cl::Device>{description_.device}, ("-cl-std=CL1.2 " + options).c_str());
+        program.build(std::vector<cl::Device>{description_.device}, flags.c_str());
+        if (useCache) {
+            std::vector<std::vector<unsigned char>> binaries = program.getInfo<CL_PROGRAM_BINARIES>();
+            if (binaries.size() == 1) storeProgramBinary(key, binaries[0]);
+        }
     } catch (const cl::Error& e) {
         std::string log;
         try {

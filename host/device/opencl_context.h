@@ -18,7 +18,7 @@ public:
 
 struct DeviceDescription {
     int index = 0; // what --device takes
-    std::string platform, name, version, type;
+    std::string platform, name, version, driver, type;
     cl_ulong globalMemory = 0;
     cl_uint computeUnits = 0;
     cl_ulong maxAllocation = 0;
@@ -43,6 +43,9 @@ public:
     cl::Buffer createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData = nullptr);
 
     const DeviceDescription& description() const { return description_; }
+    // Whether the last buildProgram came from the on-disk binary cache ($PPMCL_PROGRAM_CACHE=0: never).
+    bool lastBuildWasCached() const { return lastBuildWasCached_; }
+    void setProgramCache(bool enabled) { programCache_ = enabled; }
     cl::Context& context() { return context_; }
     cl::CommandQueue& queue() { return queue_; }
 
@@ -50,6 +53,8 @@ private:
     DeviceDescription description_;
     cl::Context context_;
     cl::CommandQueue queue_;
+    mutable bool lastBuildWasCached_ = false;
+    bool programCache_ = true;
 };
 
 // "clEnqueueNDRangeKernel(tracePhotons): CL_OUT_OF_RESOURCES (-5)"

@@ -1,5 +1,7 @@
 #include "device/tuning_cache.h"
 
+#include "device/disk_cache.h"
+
 #include <unistd.h>
 
 #include <cstdlib>
@@ -11,12 +13,7 @@ namespace ppmcl {
 
 namespace fs = std::filesystem;
 
-std::string tuningCachePath() {
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    const char* home = std::getenv("HOME");
-    fs::path base = xdg && *xdg ? fs::path(xdg) : fs::path(home ? home : "/tmp") / ".cache";
-    return (base / "ppmcl" / "tuning.json").string();
-}
+std::string tuningCachePath() { return (fs::path(cacheDirectory()) / "tuning.json").string(); }
 
 static nlohmann::json readAll() {
     std::ifstream in(tuningCachePath());

@@ -28,6 +28,7 @@ cl::Buffer Renderer::upload(const char* what, const std::vector<T>& data, cl_mem
 
 void Renderer::begin() {
     auto start = Clock::now();
+    opencl_.setProgramCache(settings_.skips.programCache);
     program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_, opencl_.description())));
     eyeKernel_ = cl::Kernel(program_, "eyePass");
     photonKernel_ = cl::Kernel(program_, "tracePhotons");
@@ -131,12 +132,23 @@ void Renderer::readStates() {
         opencl_.queue().enqueueReadBuffer(stateBuffer_, CL_TRUE, 0, states_.size() * sizeof(HitPointState), states_.data());
 }
 
+bool Renderer::photonPassNeeded() const {
+    return !(settings_.skips.photonPass && settings_.direct == DirectLight::Rays && !scene_.canInterreflect());
+}
+
 uint64_t Renderer::step(uint64_t photons) {
     photons = std::min({photons, settings_.photons - std::min(settings_.photons, photonsEmitted_), uint64_t(1) << 31});
     if (photons == 0) return 0;
     auto start = Clock::now();
     cl::CommandQueue& queue = opencl_.queue();
-    if (!hitPoints_.empty()) {
+    if (!hitPoints_.empty() && !photonPassNeeded()) {
+        // Nothing for photons to carry: every photon would bounce off the one plane and leave.
+        // Direct light by rays is already exact; area lights still take their samples.
+        // Area lights get the shadow samples the batches would have taken.
+        uint64_t batches = (settings_.photons - photonsEmitted_ + settings_.batch - 1) / settings_.batch;
+        if (scene_.hasLight(LIGHT_SPHERE)) sampleDirectLight(int(std::min<uint64_t>(batches, 256)) * settings_.directSamplesPerBatch);
+        photons = settings_.photons - photonsEmitted_;
+    } else if (!hitPoints_.empty()) {
         setKernelArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
@@ -156,7 +168,7 @@ uint64_t Renderer::step(uint64_t photons) {
         }
         setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
         enqueueKernel(queue, endBatchKernel_, states_.size());
-        refitTree();
+        if (settings_.skips.refit) refitTree(); // without it the tree keeps R0 bounds, as the thesis' queries
         if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
             sampleDirectLight(settings_.directSamplesPerBatch);
         if (settings_.update == UpdateRule::Batch) readStates();

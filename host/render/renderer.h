@@ -40,6 +40,9 @@ public:
     // Traces one batch of min(photons, remaining) photons; returns how many were emitted.
     uint64_t step(uint64_t photons);
     bool finished() const { return photonsEmitted_ >= settings_.photons; }
+    // False when the scene has no light that photons could carry (see Skips::photonPass):
+    // the image is complete after the eye pass and step() traces nothing.
+    bool photonPassNeeded() const;
 
     // The current estimate: a valid image after any number of batches.
     Image snapshot() const;

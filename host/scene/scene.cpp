@@ -25,6 +25,21 @@ int Scene::triangleCount() const {
                               [](const Primitive& p) { return p.type == PRIMITIVE_TRIANGLE; });
 }
 
+bool Scene::canInterreflect() const {
+    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_GLASS) || hasPrimitive(PRIMITIVE_SPHERE)) return true;
+    if (primitives.empty()) return false;
+    auto vec = [](float4 v) { return glm::dvec3(v.x, v.y, v.z); };
+    glm::dvec3 normal = glm::normalize(glm::cross(vec(primitives[0].edge1), vec(primitives[0].edge2)));
+    double offset = glm::dot(normal, vec(primitives[0].a));
+    for (const Primitive& p : primitives) {
+        glm::dvec3 n = glm::normalize(glm::cross(vec(p.edge1), vec(p.edge2)));
+        double scale = std::max(1.0, std::fabs(offset));
+        if (std::fabs(std::fabs(glm::dot(n, normal)) - 1) > 1e-9 || std::fabs(glm::dot(normal, vec(p.a)) - offset) > 1e-6 * scale)
+            return true;
+    }
+    return false;
+}
+
 static float4 toFloat4(glm::vec3 v, float w = 0) { return float4{v.x, v.y, v.z, w}; }
 
 Camera makeCamera(const CameraSpec& spec) {

@@ -26,6 +26,15 @@ const char* toString(UpdateRule rule);
 const char* toString(CountingRule rule);
 const char* toString(DirectLight mode);
 
+// Work a scene doesn't need, skipped by default; `--no-skip[=NAME]` turns it back on so its
+// effect can be measured. None of them changes the image beyond the noise.
+struct Skips {
+    bool refit = true;          // refit the kd-tree to the current radii between batches
+    bool photonPass = true;     // no photon pass where no light can bounce (direct by rays only)
+    bool zeroWeight = true;     // no HitPoints whose weight is zero (black surfaces)
+    bool programCache = true;   // reuse built kernel binaries from disk
+};
+
 struct RenderSettings {
     uint64_t photons = 10'000'000;
     double alpha = 0.5;
@@ -41,6 +50,7 @@ struct RenderSettings {
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 0;         // 0: the driver's choice
     bool doubleSums = true;        // batch sums in double where the device can (else float)
+    Skips skips;
 };
 
 struct CameraSpec {
@@ -65,6 +75,9 @@ struct Scene {
     bool hasMaterial(int type) const;
     bool hasLight(int type) const;
     int triangleCount() const;
+    // True if light leaving any surface can reach another: false only for specular-free
+    // scenes whose surfaces all lie in one plane (nothing there can light anything else).
+    bool canInterreflect() const;
 };
 
 // The device's view of the pinhole camera: rays through pixel centres, row 0 at the top,
