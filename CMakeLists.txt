@@ -79,6 +79,11 @@ if(PPMCL_FUZZ)
   target_link_options(fuzz_scene_loader PRIVATE -fsanitize=fuzzer)
 endif()
 
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -174,7 +174,7 @@ TEST(Cli, InterruptWritesTheEstimateSoFar) {
     long long photons = std::stoll(input->spec().get_string_attribute("ppmcl:photons_emitted", "0"));
     EXPECT_GT(photons, 0);
     EXPECT_LT(photons, 100'000'000'000LL);
-    EXPECT_EQ(photons % 100'000, 0); // whole batches only
+    EXPECT_EQ(photons % 6250, 0); // whole batches only (the ramp starts at batch / 16)
     double sum = 0;
     for (float v : image.rgb) {
         ASSERT_TRUE(std::isfinite(v));

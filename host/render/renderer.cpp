@@ -137,7 +137,10 @@ bool Renderer::photonPassNeeded() const {
 }
 
 uint64_t Renderer::step(uint64_t photons) {
-    photons = std::min({photons, settings_.photons - std::min(settings_.photons, photonsEmitted_), uint64_t(1) << 31});
+    // Batches ramp up from batch/16, doubling: the first photons meet radii still at R0 and a
+    // tree not yet refitted, so early refits pay for themselves (2x on sphere at 1M photons).
+    uint64_t ramp = std::clamp<uint64_t>(photonsEmitted_, std::max<uint64_t>(1, settings_.batch / 16), settings_.batch);
+    photons = std::min({photons, ramp, settings_.photons - std::min(settings_.photons, photonsEmitted_), uint64_t(1) << 31});
     if (photons == 0) return 0;
     auto start = Clock::now();
     cl::CommandQueue& queue = opencl_.queue();

@@ -37,7 +37,8 @@ public:
 
     // Compiles the kernels, runs the eye pass and builds the HitPoint tree.
     void begin();
-    // Traces one batch of min(photons, remaining) photons; returns how many were emitted.
+    // Traces one batch of min(photons, remaining, the ramp) photons; returns how many were
+    // emitted. The first batches are smaller (from batch/16, doubling up to the batch size).
     uint64_t step(uint64_t photons);
     bool finished() const { return photonsEmitted_ >= settings_.photons; }
     // False when the scene has no light that photons could carry (see Skips::photonPass):

@@ -1,0 +1,107 @@
+// Microbenchmarks (Google Benchmark) that estimate this machine's limits for what the photon
+// pass does, on the host CPU in plain C++: the per-photon HitPoint update (the same
+// compare-exchange on the count and three double additions), the kd-tree walk, and BVH
+// traversal. Compare their rates with `ppmcl render --stats-json` (photons_accepted / photon
+// pass seconds) and with `--no-deposits`. Run: build/bench/ppmcl_microbenchmarks
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "accel/bvh.h"
+#include "accel/kdtree.h"
+#include "kernels/shared/estimator.h"
+#include "kernels/shared/kdtree.h"
+#include "render/radius_schedule.h"
+
+using namespace ppmcl;
+
+namespace {
+
+struct AtomicHitPoint {
+    std::atomic<uint32_t> count{0};
+    std::atomic<uint64_t> sum[3] = {};
+};
+
+void addDouble(std::atomic<uint64_t>& bits, double value) {
+    uint64_t expected = bits.load(std::memory_order_relaxed), desired;
+    do {
+        double current;
+        std::memcpy(&current, &expected, sizeof current);
+        current += value;
+        std::memcpy(&desired, &current, sizeof desired);
+    } while (!bits.compare_exchange_weak(expected, desired, std::memory_order_relaxed));
+}
+
+// The renderer's per-photon rule on the CPU: 356,180 HitPoints (the thesis' sphere count),
+// photons landing on runs of 30 neighbours; two threads race as the two PoCL threads do.
+void HitPointUpdate(benchmark::State& state) {
+    static std::vector<AtomicHitPoint> hitPoints(356180);
+    static RadiusSchedule schedule = makeRadiusSchedule(0.5, 0.5, CountingRule::Unit);
+    std::mt19937 rng(state.thread_index());
+    std::uniform_int_distribution<size_t> pick(0, hitPoints.size() - 31);
+    for (auto _ : state) {
+        size_t first = pick(rng);
+        for (size_t i = first; i < first + 30; ++i) {
+            AtomicHitPoint& h = hitPoints[i];
+            uint32_t k = h.count.load(std::memory_order_relaxed);
+            float radius2;
+            do {
+                radius2 = radius2AfterPhotons(k, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+            } while (!h.count.compare_exchange_weak(k, k + 1, std::memory_order_relaxed));
+            for (auto& component : h.sum) addDouble(component, 1.0 / radius2);
+        }
+    }
+    state.SetItemsProcessed(state.iterations() * 30);
+}
+BENCHMARK(HitPointUpdate)->Threads(1)->Threads(2)->UseRealTime();
+
+// The kd-tree walk of kernels/shared/kdtree.h over HitPoints on a floor, every radius 0.01.
+void KdTreeQuery(benchmark::State& state) {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-4, 4);
+    std::vector<HitPoint> points(231536);
+    for (HitPoint& h : points) h.position = float4{u(rng), 0, u(rng), 0};
+    HitPointTree tree = buildHitPointTree(points);
+    std::vector<float> maxRadius2(tree.nodes.size(), 1e-4f);
+    for (int i = 0; i < tree.firstLeaf(); ++i) maxRadius2[i] = 1e-4f;
+    size_t found = 0;
+    for (auto _ : state) {
+        float3 p = MAKE_FLOAT3(u(rng), 0, u(rng));
+        for (int leaf = kdFindLeaf(0, p, tree.nodes.data(), maxRadius2.data(), tree.firstLeaf()); leaf >= 0;
+             leaf = kdFindLeaf(kdSkipSubtree(leaf), p, tree.nodes.data(), maxRadius2.data(), tree.firstLeaf()))
+            found += size_t(tree.nodes[leaf].count);
+    }
+    benchmark::DoNotOptimize(found);
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(KdTreeQuery);
+
+// Closest-hit BVH traversal through 100k random triangles.
+void TraceRay(benchmark::State& state) {
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<Primitive> triangles(100000);
+    for (Primitive& t : triangles) {
+        t.type = PRIMITIVE_TRIANGLE;
+        t.a = float4{u(rng) * 5, u(rng) * 5, u(rng) * 5, 0};
+        t.edge1 = float4{u(rng) * 0.1f, u(rng) * 0.1f, u(rng) * 0.1f, 0};
+        t.edge2 = float4{u(rng) * 0.1f, u(rng) * 0.1f, u(rng) * 0.1f, 0};
+    }
+    Bvh bvh = buildBvh(triangles);
+    int hits = 0;
+    for (auto _ : state) {
+        float3 direction = normalize(MAKE_FLOAT3(u(rng), u(rng), u(rng)));
+        int index;
+        hits += traceRay(bvh.nodes.data(), bvh.primitives.data(), MAKE_FLOAT3(0, 0, 0), direction, 0, NO_HIT, 0, &index) != NO_HIT;
+    }
+    benchmark::DoNotOptimize(hits);
+    state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(TraceRay);
+
+} // namespace
+
+BENCHMARK_MAIN();
