@@ -69,7 +69,7 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
                       Threads::Threads)
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
-               host/cli/info_command.cpp host/cli/compare_command.cpp
+               host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
                host/cli/bench_command.cpp host/cli/tune_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 

@@ -34,15 +34,6 @@ Scene floorScene() {
     return parseScene(scene.dump(), "floor.json");
 }
 
-// Block means of b x b pixels: compares images where per-pixel noise would dominate.
-Image blockMeans(const Image& image, int b) {
-    Image out(image.width / b, image.height / b);
-    for (int y = 0; y < out.height * b; ++y)
-        for (int x = 0; x < out.width * b; ++x)
-            for (int c = 0; c < 3; ++c) out.pixel(x / b, y / b)[c] += image.pixel(x, y)[c] / float(b * b);
-    return out;
-}
-
 Scene smallSphere() {
     Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
     scene.camera.width = 160;

@@ -44,14 +44,6 @@ void expectFiniteNonNegative(const Image& image, const std::string& what) {
     }
 }
 
-Image blockMeans(const Image& image, int b) {
-    Image out(image.width / b, image.height / b);
-    for (int y = 0; y < out.height * b; ++y)
-        for (int x = 0; x < out.width * b; ++x)
-            for (int c = 0; c < 3; ++c) out.pixel(x / b, y / b)[c] += image.pixel(x, y)[c] / float(b * b);
-    return out;
-}
-
 Scene smallScene(const std::string& name, int width, int height, uint64_t photons) {
     Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/" + name + ".json");
     scene.camera.width = width;

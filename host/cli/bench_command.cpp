@@ -160,7 +160,7 @@ int runBench(const BenchOptions& o) {
     }
 
     std::vector<Row> rows;
-    try {
+    int status = withOpenCl([&]() -> int {
         OpenClContext opencl(o.device);
         std::printf("# %s on %s; %s; snapshots of one progressive render per repeat, %d repeat(s)\n", o.scenePath.c_str(),
                     opencl.description().name.c_str(), byTime ? "time budgets" : "photon budgets", o.repeat);
@@ -206,13 +206,9 @@ int runBench(const BenchOptions& o) {
                 rows.push_back(row);
             }
         }
-    } catch (const OpenClError& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return ExitOpenCl;
-    } catch (const cl::Error& e) {
-        std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
-        return ExitOpenCl;
-    }
+        return ExitOk;
+    });
+    if (status != ExitOk) return status;
 
     std::printf("%-36s %10s %11s %8s %8s %8s %11s %10s %11s", "configuration", "budget", "photons", "eye_s", "photon_s",
                 "total_s", "photons/s", "RMSE", "relMSE");

@@ -9,6 +9,9 @@ namespace ppmcl {
 
 enum ExitCode { ExitOk = 0, ExitBadInput = 2, ExitOpenCl = 3 };
 
+// Runs `body`; an OpenCL failure prints its message (naming the call) and gives ExitOpenCl.
+int withOpenCl(const std::function<int()>& body);
+
 // Registers the subcommand; `run` is set to the command's action when it is chosen.
 void addRenderCommand(CLI::App& app, std::function<int()>& run);
 void addDevicesCommand(CLI::App& app, std::function<int()>& run);

@@ -40,7 +40,7 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                       << ", batch " << s.batch << ", update " << toString(s.update) << ", counting "
                       << toString(s.counting) << ", direct " << toString(s.direct) << "\n"
                       << "kernel options:\n";
-            try {
+            int status = withOpenCl([&]() -> int {
                 OpenClContext opencl(options->device);
                 for (const KernelOption& o : kernelOptions(scene, s, opencl.description()))
                     std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
@@ -56,14 +56,9 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
                 line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
                 line(s.skips.zeroWeight, "HitPoints on black surfaces");
-            } catch (const OpenClError& e) {
-                std::cerr << "ppmcl: " << e.what() << "\n";
-                return ExitOpenCl;
-            } catch (const cl::Error& e) {
-                std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
-                return ExitOpenCl;
-            }
-            return ExitOk;
+                return ExitOk;
+            });
+            return status;
         };
     });
 }

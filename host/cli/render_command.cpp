@@ -192,7 +192,7 @@ int RenderCommand::run() const {
         for (const std::string& target : targets) writeImage(image, target, metadata);
     };
 
-    try {
+    int status = withOpenCl([&]() -> int {
         OpenClContext opencl(device);
         if (flags.batch.empty() && flags.workGroup.empty()) {
             if (auto tuned = loadTuning(opencl.description().name)) {
@@ -243,13 +243,9 @@ int RenderCommand::run() const {
             std::ofstream(temporary) << statsToJson(stats, settings, total).dump(2) << "\n";
             std::filesystem::rename(temporary, statsJson);
         }
-    } catch (const OpenClError& e) {
-        std::cerr << "\nppmcl: " << e.what() << "\n";
-        return ExitOpenCl;
-    } catch (const cl::Error& e) {
-        std::cerr << "\nppmcl: OpenCL call failed: " << describeClError(e) << "\n";
-        return ExitOpenCl;
-    }
+        return ExitOk;
+    });
+    if (status != ExitOk) return status;
     if (stopSignal) {
         std::fprintf(stderr, "ppmcl: stopped by signal %d; the images hold the estimate so far\n", int(stopSignal));
         return ExitInterrupted;

@@ -55,7 +55,7 @@ int runTune(const TuneOptions& o) {
     }
     auto start = std::chrono::steady_clock::now();
     auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-    try {
+    int status = withOpenCl([&]() -> int {
         OpenClContext opencl(o.device);
         std::printf("# %s on %s: %s photons per run, median of %d runs, budget %.0f s\n", o.scenePath.c_str(),
                     opencl.description().name.c_str(), formatCount(photons).c_str(), o.repeat, budget);
@@ -94,13 +94,9 @@ int runTune(const TuneOptions& o) {
         std::printf("best: batch %s, work-group %s, %.0f photons/s; stored in %s\n", formatCount(double(best.batch)).c_str(),
                     best.workGroupSize ? std::to_string(best.workGroupSize).c_str() : "driver", best.photonsPerSecond,
                     tuningCachePath().c_str());
-    } catch (const OpenClError& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return ExitOpenCl;
-    } catch (const cl::Error& e) {
-        std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
-        return ExitOpenCl;
-    }
+        return ExitOk;
+    });
+    if (status != ExitOk) return status;
     return ExitOk;
 }
 

@@ -6,6 +6,14 @@
 
 namespace ppmcl {
 
+Image blockMeans(const Image& image, int b) {
+    Image out(image.width / b, image.height / b);
+    for (int y = 0; y < out.height * b; ++y)
+        for (int x = 0; x < out.width * b; ++x)
+            for (int c = 0; c < 3; ++c) out.pixel(x / b, y / b)[c] += image.pixel(x, y)[c] / float(b * b);
+    return out;
+}
+
 ImageError compareImages(const Image& image, const Image& reference, Region r) {
     if (image.width != reference.width || image.height != reference.height)
         throw std::invalid_argument("the reference is " + std::to_string(reference.width) + "x" +

@@ -13,6 +13,10 @@ struct ImageError {
     double relMse = 0; // mean over pixels and channels of (x - y)^2 / (y^2 + 0.01)
 };
 
+// Means of b x b pixel blocks (the team compares 4x4 block means where per-pixel noise
+// would dominate, shared/refs/README.md); a partial last row or column of blocks is dropped.
+Image blockMeans(const Image& image, int b);
+
 // Throws std::invalid_argument if the sizes differ or the region lies outside the image.
 ImageError compareImages(const Image& image, const Image& reference, Region region = {});
 

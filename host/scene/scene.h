@@ -44,7 +44,7 @@ struct RenderSettings {
     uint64_t seed = 1;
     UpdateRule update = UpdateRule::PerPhoton;
     CountingRule counting = CountingRule::Unit;
-    DirectLight direct = DirectLight::Photons;
+    DirectLight direct = DirectLight::Rays; // measured: far less error per second (docs/benchmarks.md)
     double timeLimitSeconds = 0; // 0: no limit
     int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
