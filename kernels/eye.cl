@@ -1,5 +1,5 @@
 /* Eye pass: one camera ray through each pixel centre, split at mirrors and glass with the
- * Fresnel weights (depth-first, so the stack never holds more than MAX_DEPTH + 1 rays); a
+ * Fresnel weights (depth-first, so the stack never holds more than maxDepth + 1 rays); a
  * HitPoint is stored at the first diffuse surface of every branch. */
 #include "shared/geometry.h"
 #include "shared/optics.h"
@@ -15,14 +15,16 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                       __global const Material* materials, __global const Light* lights,
                       int lightCount, __global const Camera* camera,
                       __global HitPoint* hitPoints, volatile __global uint* hitPointCount,
-                      uint capacity, __global float4* emission) {
+                      uint capacity, __global float4* emission, float rayEpsilon, int maxDepth) {
     int pixel = get_global_id(0);
     if (pixel >= camera->width * camera->height) return;
     int x = pixel % camera->width, y = pixel / camera->width;
     float ndcX = 2.0f * (x + 0.5f) / camera->width - 1.0f;
     float ndcY = 1.0f - 2.0f * (y + 0.5f) / camera->height;
 
-    EyeRay stack[MAX_DEPTH + 2];
+    /* EYE_STACK_SIZE >= maxDepth + 2, rounded up to a power of two so that few program
+     * variants serve every depth. */
+    EyeRay stack[EYE_STACK_SIZE];
     int stackSize = 1;
     stack[0].origin = camera->eye.xyz;
     stack[0].direction = normalize(camera->forward.xyz + camera->right.xyz * ndcX + camera->up.xyz * ndcY);
@@ -33,7 +35,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
     while (stackSize > 0) {
         EyeRay ray = stack[--stackSize];
         int primitiveIndex;
-        float t = traceRay(nodes, primitives, ray.origin, ray.direction, RAY_EPSILON * 0.01f,
+        float t = traceRay(nodes, primitives, ray.origin, ray.direction, rayEpsilon * 0.01f,
                            NO_HIT, 0, &primitiveIndex);
 #ifdef HAS_SPHERE_LIGHTS
         /* Area lights are seen by eye rays but do not block photons or shadow rays. */
@@ -76,9 +78,9 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             }
             continue;
         }
-        if (ray.depth >= MAX_DEPTH) continue;
+        if (ray.depth >= maxDepth) continue;
         EyeRay reflected;
-        reflected.origin = point + facing * RAY_EPSILON;
+        reflected.origin = point + facing * rayEpsilon;
         reflected.direction = reflectDirection(ray.direction, facing);
         reflected.depth = ray.depth + 1;
 #ifdef HAS_MIRROR
@@ -98,7 +100,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             stack[stackSize++] = reflected;
         if (reflectance < 1.0f) {
             EyeRay refracted;
-            refracted.origin = point - facing * RAY_EPSILON;
+            refracted.origin = point - facing * rayEpsilon;
             refracted.direction = refractDirection(ray.direction, facing, eta, cosIncident, cosTransmitted);
             refracted.weight = ray.weight * (1.0f - reflectance) * material->color.xyz;
             refracted.depth = ray.depth + 1;

@@ -1,5 +1,5 @@
 /* Photon pass: one work-item traces one photon from a light (chosen in proportion to power)
- * through mirrors, glass and diffuse bounces (Russian roulette, MAX_DEPTH interactions), and
+ * through mirrors, glass and diffuse bounces (Russian roulette, maxDepth interactions), and
  * at every diffuse hit updates each HitPoint within its current radius. */
 #include "hitpoint_update.h"
 #include "shared/kdtree.h"
@@ -8,7 +8,7 @@
 /* HitPoints receive only photons arriving on their side of the surface. */
 #define NORMAL_COSINE_MIN 1e-3f
 
-inline void emitPhoton(__global const Light* lights, int lightCount, Rng* rng,
+inline void emitPhoton(__global const Light* lights, int lightCount, float rayEpsilon, Rng* rng,
                        float3* origin, float3* direction, float3* flux) {
     float choice = rngNextFloat(rng);
     int index = lightCount - 1;
@@ -22,7 +22,7 @@ inline void emitPhoton(__global const Light* lights, int lightCount, Rng* rng,
     if (light->type == LIGHT_SPHERE) {
         /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter. */
         float3 normal = sampleUniformSphere(u1, u2);
-        *origin = light->position.xyz + normal * (light->position.w + RAY_EPSILON);
+        *origin = light->position.xyz + normal * (light->position.w + rayEpsilon);
         *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
         return;
     }
@@ -57,16 +57,17 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
                            __global HitPointState* states, __global const KdNode* kdNodes,
                            __global const float* kdMaxRadius2, int kdFirstLeaf,
                            __global const float* radius2Table, uint tableSize, float scheduleA,
-                           float scheduleB, ulong seed, ulong firstPhoton, uint photonCount) {
+                           float scheduleB, ulong seed, ulong firstPhoton, uint photonCount,
+                           float rayEpsilon, int maxDepth) {
     uint id = get_global_id(0);
     if (id >= photonCount) return;
     Rng rng = rngCreate(seed, firstPhoton + id);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, &rng, &origin, &direction, &flux);
+    emitPhoton(lights, lightCount, rayEpsilon, &rng, &origin, &direction, &flux);
 
-    for (int depth = 0; depth < MAX_DEPTH; ++depth) {
+    for (int depth = 0; depth < maxDepth; ++depth) {
         int primitiveIndex;
-        float t = traceRay(nodes, primitives, origin, direction, RAY_EPSILON * 0.01f, NO_HIT, 0,
+        float t = traceRay(nodes, primitives, origin, direction, rayEpsilon * 0.01f, NO_HIT, 0,
                            &primitiveIndex);
         if (t == NO_HIT) return;
         __global const Primitive* primitive = primitives + primitiveIndex;
@@ -87,14 +88,14 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             float survival = fmax(color.x, fmax(color.y, color.z));
             if (rngNextFloat(&rng) >= survival) return;
             flux *= color / survival;
-            origin = point + facing * RAY_EPSILON;
+            origin = point + facing * rayEpsilon;
             direction = sampleCosineHemisphere(facing, rngNextFloat(&rng), rngNextFloat(&rng));
             continue;
         }
 #ifdef HAS_MIRROR
         if (material->type == MATERIAL_MIRROR) {
             flux *= color;
-            origin = point + facing * RAY_EPSILON;
+            origin = point + facing * rayEpsilon;
             direction = reflectDirection(direction, facing);
             continue;
         }
@@ -105,10 +106,10 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         float cosIncident = -dot(direction, facing), cosTransmitted;
         float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
         if (rngNextFloat(&rng) < reflectance) {
-            origin = point + facing * RAY_EPSILON;
+            origin = point + facing * rayEpsilon;
             direction = reflectDirection(direction, facing);
         } else {
-            origin = point - facing * RAY_EPSILON;
+            origin = point - facing * rayEpsilon;
             direction = refractDirection(direction, facing, eta, cosIncident, cosTransmitted);
             flux *= color;
         }

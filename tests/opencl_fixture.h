@@ -33,7 +33,7 @@ inline cl::Program buildUnitTestProgram(std::string options, bool allowDoubleSum
         s << in.rdbuf();
         return s.str();
     }();
-    return context().buildProgram("unit_tests.cl", "-D MAX_DEPTH=10 -D RAY_EPSILON=1e-4f " + options,
+    return context().buildProgram("unit_tests.cl", options,
                                   {{"unit_tests.cl", text.c_str()}});
 }
 

@@ -191,11 +191,11 @@ TEST(Skips, SecondBuildComesFromTheProgramCache) {
     std::filesystem::remove_all(directory);
     setenv("XDG_CACHE_HOME", directory.c_str(), 1);
     OpenClContext& opencl = ppmcl::testing::context();
-    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=3 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    opencl.buildProgram("ppmcl.cl", "-D EYE_STACK_SIZE=8 -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
     EXPECT_FALSE(opencl.lastBuildWasCached());
-    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=3 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    opencl.buildProgram("ppmcl.cl", "-D EYE_STACK_SIZE=8 -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
     EXPECT_TRUE(opencl.lastBuildWasCached());
-    opencl.buildProgram("ppmcl.cl", "-D MAX_DEPTH=4 -D RAY_EPSILON=1e-4f -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
+    opencl.buildProgram("ppmcl.cl", "-D EYE_STACK_SIZE=16 -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
     EXPECT_FALSE(opencl.lastBuildWasCached()) << "other options, another program";
     unsetenv("XDG_CACHE_HOME");
 }

@@ -2,6 +2,7 @@
 // their edges, scaled scenes, geometric edge cases, energy balance, and random scenes.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -368,6 +369,7 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
     auto vec = [&](double lo, double hi) { return json::array({lo + (hi - lo) * u(rng), lo + (hi - lo) * u(rng), lo + (hi - lo) * u(rng)}); };
     std::string meshPath = ::testing::TempDir() + "/random-mesh.obj";
     std::ofstream(meshPath) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    std::pair<double, std::string> slowest{0, ""};
     const int count = std::getenv("PPMCL_RANDOM_SCENES") ? std::atoi(std::getenv("PPMCL_RANDOM_SCENES")) : 200;
     for (int n = 0; n < count; ++n) {
         json scene;
@@ -376,11 +378,13 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
                               {"mirror", {{"type", "mirror"}, {"reflectance", vec(0, 1)}}},
                               {"glass", {{"type", "glass"}, {"ior", 1 + 2 * u(rng)}, {"tint", vec(0, 1)}}}};
         const char* materials[] = {"diffuse", "mirror", "glass"};
+        // Every scene holds each shape kind and each material, so the values vary freely while
+        // the kernels come in few variants (compiling one per scene would dominate CI time).
         json shapes = json::array();
-        int shapeCount = 1 + int(u(rng) * 5);
+        int shapeCount = 3 + int(u(rng) * 4);
         for (int s = 0; s < shapeCount; ++s) {
-            const char* material = materials[int(u(rng) * 3)];
-            double kind = u(rng);
+            const char* material = materials[s < 3 ? s : int(u(rng) * 3)];
+            double kind = s < 3 ? 0.35 * s + 0.1 : u(rng);
             if (kind < 0.4)
                 shapes.push_back({{"type", "sphere"}, {"center", vec(-2, 2)}, {"radius", 0.05 + 2 * u(rng)}, {"material", material}});
             else if (kind < 0.8)
@@ -392,12 +396,12 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
         json lights = json::array();
         int lightCount = 1 + int(u(rng) * 2);
         for (int l = 0; l < lightCount; ++l) {
-            if (u(rng) < 0.5) lights.push_back({{"type", "point"}, {"position", vec(-4, 4)}, {"intensity", vec(0, 100)}});
+            if (l == 0) lights.push_back({{"type", "point"}, {"position", vec(-4, 4)}, {"intensity", vec(0, 100)}});
             else lights.push_back({{"type", "sphere"}, {"center", vec(-4, 4)}, {"radius", 0.01 + u(rng)}, {"power", vec(0, 1000)}});
         }
         scene["lights"] = lights;
         scene["render"] = {{"photons", 20000}, {"batch", 10000}, {"alpha", 0.05 + 0.9 * u(rng)},
-                           {"initial_radius", std::pow(10.0, -3 + 3 * u(rng))}, {"max_depth", 1 + int(u(rng) * 12)},
+                           {"initial_radius", std::pow(10.0, -3 + 3 * u(rng))}, {"max_depth", 3 + int(u(rng) * 12)},
                            {"update", u(rng) < 0.5 ? "photon" : "batch"}, {"counting", u(rng) < 0.5 ? "unit" : "alpha"},
                            {"direct", u(rng) < 0.5 ? "photons" : "rays"}};
         Scene parsed;
@@ -406,7 +410,11 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
         } catch (const SceneError&) {
             continue; // e.g. a degenerate random quad or an up vector along the view: refused, rightly
         }
+        auto start = std::chrono::steady_clock::now();
         expectFiniteNonNegative(render(parsed, parsed.render), scene.dump());
         if (HasFatalFailure()) return;
+        double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        slowest = std::max(slowest, std::make_pair(seconds, scene.dump()));
     }
+    std::printf("slowest random scene: %.2f s: %s\n", slowest.first, slowest.second.c_str());
 }

@@ -1,6 +1,5 @@
 #include "device/kernel_options.h"
 
-#include <sstream>
 
 namespace ppmcl {
 
@@ -29,11 +28,9 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(accumulatesInDouble(settings, device), "ACCUMULATE_DOUBLE",
         "the device has cl_khr_fp64 and cl_khr_int64_base_atomics: batch sums in double");
     add(!settings.deposits, "NO_DEPOSITS", "--no-deposits: photons are traced but deposit nothing");
-    add(true, "MAX_DEPTH=" + std::to_string(settings.maxDepth), "render.max_depth");
-    std::ostringstream epsilon;
-    epsilon.precision(9);
-    epsilon << rayEpsilon(scene) << "f";
-    add(true, "RAY_EPSILON=" + epsilon.str(), "1e-5 of the scene's bounding-box diagonal");
+    int stack = 4;
+    while (stack < settings.maxDepth + 2) stack *= 2;
+    add(true, "EYE_STACK_SIZE=" + std::to_string(stack), "render.max_depth + 2, rounded up to a power of two");
     add(!settings.skips.zeroWeight, "STORE_ZERO_WEIGHT", "--no-skip=zero-weight: HitPoints of black surfaces are stored too");
     add(true, "MIN_PATH_WEIGHT=1e-4f", "eye branches that carry less are not followed");
     return options;
