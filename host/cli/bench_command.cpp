@@ -166,6 +166,15 @@ int runBench(const BenchOptions& o) {
                     opencl.description().name.c_str(), byTime ? "time budgets" : "photon budgets", o.repeat);
         for (const Configuration& config : configs) {
             std::vector<std::vector<Row>> perBudget(budgets.size());
+            {
+                // Warm-up: the driver compiles each kernel at its first launch (PoCL: seconds);
+                // that cost is the cold compile, reported by render, not a point of the curve.
+                RenderSettings warm = config.settings;
+                warm.photons = std::max<uint64_t>(1, warm.batch / 8);
+                Renderer renderer(scene, warm, opencl);
+                renderer.begin();
+                while (!renderer.finished()) renderer.step(warm.batch);
+            }
             for (int r = 0; r < o.repeat; ++r) {
                 RenderSettings settings = config.settings;
                 settings.seed += uint64_t(r);

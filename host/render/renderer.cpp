@@ -68,7 +68,7 @@ void Renderer::eyePass() {
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
         setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      camera_, hitPoints, counter, capacity, emission, rayEpsilon(scene_), cl_int(settings_.maxDepth));
-        enqueueKernel(queue, eyeKernel_, pixels);
+        enqueueKernel(queue, eyeKernel_, pixels, settings_.workGroupSize);
         queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
             hitPoints_.resize(count);
@@ -111,10 +111,10 @@ void Renderer::refitTree() {
     cl::CommandQueue& queue = opencl_.queue();
     setKernelArguments(refitLeavesKernel_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
                  stateBuffer_, radius2Table_, cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b);
-    enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount());
+    enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount(), settings_.workGroupSize);
     for (int level = tree_.depth - 1; level >= 0; --level) {
         setKernelArguments(refitLevelKernel_, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
-        enqueueKernel(queue, refitLevelKernel_, size_t(1) << level);
+        enqueueKernel(queue, refitLevelKernel_, size_t(1) << level, settings_.workGroupSize);
     }
 }
 
@@ -123,7 +123,7 @@ void Renderer::sampleDirectLight(int samples) {
         setKernelArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
                      cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_),
                      rayEpsilon(scene_));
-        enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
+        enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size(), settings_.workGroupSize);
         ++directSamples_;
     }
 }
@@ -171,7 +171,7 @@ uint64_t Renderer::step(uint64_t photons) {
             }
         }
         setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
-        enqueueKernel(queue, endBatchKernel_, states_.size());
+        enqueueKernel(queue, endBatchKernel_, states_.size(), settings_.workGroupSize);
         if (settings_.skips.refit) refitTree(); // without it the tree keeps R0 bounds, as the thesis' queries
         if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
             sampleDirectLight(settings_.directSamplesPerBatch);

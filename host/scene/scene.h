@@ -48,7 +48,7 @@ struct RenderSettings {
     double timeLimitSeconds = 0; // 0: no limit
     int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
-    int workGroupSize = 0;         // 0: the driver's choice
+    int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
     Skips skips;
 };
