@@ -26,8 +26,12 @@ struct Result {
 };
 
 // Runs ppmcl with `arguments`, with `environment` (NAME=VALUE ...) set for it.
+// Each test's ppmcl gets its own cache directory (no tuning from the user's), unless set.
 Result runPpmcl(const std::string& arguments, const std::string& environment = "") {
-    std::string command = environment + " " + std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
+    std::string isolated = environment.find("XDG_CACHE_HOME") == std::string::npos
+                               ? "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache "
+                               : "";
+    std::string command = isolated + environment + " " + std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     std::string output;
     std::array<char, 4096> buffer;
@@ -153,11 +157,12 @@ TEST(Cli, RefusedAllocationNamesTheSize) {
 TEST(Cli, InterruptWritesTheEstimateSoFar) {
     fs::path out = workDirectory() / "interrupted.exr";
     fs::remove(out);
-    std::string command = std::string(PPMCL_BINARY) + " render " + tinyScene() + " --photons 100G --batch 100k -o " +
+    std::string command = "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache exec " + std::string(PPMCL_BINARY) +
+                          " render " + tinyScene() + " --photons 100G --batch 100k -o " +
                           out.string() + " --quiet > /dev/null 2>&1";
     pid_t child = fork();
     if (child == 0) {
-        execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), (char*)nullptr);
+        execl("/bin/sh", "sh", "-c", command.c_str(), (char*)nullptr);
         _exit(127);
     }
     sleep(3); // kernels built (or cached) and batches running

@@ -104,9 +104,9 @@ void writePlot(const std::vector<Row>& rows, const std::vector<Configuration>& c
     out.close();
     std::string temporary = path + ".partial.png";
     std::ofstream script(path + ".gp");
-    script << "set terminal pngcairo size 900,600\nset output '" << temporary << "'\n"
+    script << "set terminal pngcairo size 1000,750\nset output '" << temporary << "'\n"
            << "set logscale xy\nset xlabel 'seconds (eye + photon pass)'\nset ylabel 'relMSE'\n"
-           << "set title '" << title << "' noenhanced\nset key outside right noenhanced\nset grid\n"
+           << "set title '" << title << "' noenhanced\nset key outside below noenhanced\nset grid\n"
            << "plot for [i=0:" << configs.size() - 1 << "] '" << data << "' index i using 1:2 with linespoints title columnheader(1)\n";
     script.close();
     int status = std::system(("gnuplot '" + path + ".gp'").c_str());

@@ -65,7 +65,8 @@ int runTune(const TuneOptions& o) {
         for (uint64_t batch : batches) {
             for (uint64_t group : groups) {
                 std::vector<double> rates;
-                for (int r = 0; r < o.repeat && !outOfTime; ++r) {
+                // Run 0 warms up (the driver compiles kernels at first launch); then `repeat` runs.
+                for (int r = 0; r <= o.repeat && !outOfTime; ++r) {
                     RenderSettings settings = scene.render;
                     settings.photons = photons;
                     settings.batch = batch;
@@ -73,7 +74,7 @@ int runTune(const TuneOptions& o) {
                     Renderer renderer(scene, settings, opencl);
                     renderer.begin();
                     while (!renderer.finished()) renderer.step(batch);
-                    if (r > 0 || o.repeat == 1) rates.push_back(renderer.stats().photonsPerSecond()); // run 0 warms the kernel cache
+                    if (r > 0) rates.push_back(renderer.stats().photonsPerSecond());
                     outOfTime = spent() > budget;
                 }
                 if (rates.empty()) continue;
@@ -111,7 +112,7 @@ void addTuneCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("--batches", options->batches, "batch sizes to try (default 64k,256k,1M,4M)");
     sub->add_option("--work-groups", options->workGroups, "work-group sizes to try, 0 = the driver's (default 0,16,64,256)");
     sub->add_option("--photons", options->photons, "photons per run (default max(4M, 2 x largest batch))");
-    sub->add_option("--repeat", options->repeat, "runs per configuration; the first warms up (default 3)");
+    sub->add_option("--repeat", options->repeat, "measured runs per configuration, after one warm-up (default 3)");
     sub->callback([options, &run] { run = [options] { return runTune(*options); }; });
 }
 
