@@ -40,6 +40,18 @@ Result runPpmcl(const std::string& arguments, const std::string& environment = "
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
+// Starts ppmcl in the background (its own cache directory, output discarded); returns its pid.
+pid_t startPpmcl(const std::string& arguments) {
+    std::string command = "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache exec " + std::string(PPMCL_BINARY) + " " +
+                          arguments + " > /dev/null 2>&1";
+    pid_t child = fork();
+    if (child == 0) {
+        execl("/bin/sh", "sh", "-c", command.c_str(), (char*)nullptr);
+        _exit(127);
+    }
+    return child;
+}
+
 fs::path workDirectory() {
     fs::path directory = fs::path(::testing::TempDir()) / "ppmcl-cli";
     fs::create_directories(directory);
@@ -157,14 +169,7 @@ TEST(Cli, RefusedAllocationNamesTheSize) {
 TEST(Cli, InterruptWritesTheEstimateSoFar) {
     fs::path out = workDirectory() / "interrupted.exr";
     fs::remove(out);
-    std::string command = "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache exec " + std::string(PPMCL_BINARY) +
-                          " render " + tinyScene() + " --photons 100G --batch 100k -o " +
-                          out.string() + " --quiet > /dev/null 2>&1";
-    pid_t child = fork();
-    if (child == 0) {
-        execl("/bin/sh", "sh", "-c", command.c_str(), (char*)nullptr);
-        _exit(127);
-    }
+    pid_t child = startPpmcl("render " + tinyScene() + " --photons 100G --batch 100k -o " + out.string() + " --quiet");
     sleep(3); // kernels built (or cached) and batches running
     kill(child, SIGINT);
     int status = 0;
@@ -243,4 +248,25 @@ TEST(Cli, TuneStoresTheBestBatchForRender) {
     EXPECT_NE(runPpmcl("devices", environment).output.find("tuned: batch " + std::to_string(batch)), std::string::npos);
     Result render = runPpmcl("render " + tinyScene() + " -o " + (workDirectory() / "tuned.exr").string(), environment);
     EXPECT_NE(render.output.find("from " + (cache / "ppmcl" / "tuning.json").string()), std::string::npos) << render.output;
+}
+
+TEST(Cli, SnapshotsAppearWhileRenderingAndSigtermKeepsThem) {
+    fs::path out = workDirectory() / "snapshots.exr";
+    fs::remove(out);
+    pid_t child = startPpmcl("render " + tinyScene() + " --photons 100G --batch 50k --snapshot-every 0.5s -o " + out.string() +
+                             " --quiet");
+    // A snapshot must appear long before the render could end on its own (100G photons).
+    bool appeared = false;
+    for (int i = 0; i < 100 && !appeared; ++i) {
+        usleep(100'000);
+        appeared = fs::exists(out);
+    }
+    EXPECT_TRUE(appeared);
+    int status = 0;
+    EXPECT_EQ(waitpid(child, &status, WNOHANG), 0) << "the render is still running while its snapshots appear";
+    kill(child, SIGTERM);
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_GT(readImage(out.string()).width, 0);
 }

@@ -233,7 +233,10 @@ int runBench(const BenchOptions& o) {
                     r.image.rmse, r.image.relMse);
         if (!o.roi.empty()) std::printf(" %10.5g %11.5g", r.region.rmse, r.region.relMse);
         std::printf("\n");
-        csv << "\"" << r.label << "\"," << r.budget << "," << r.photons << "," << r.eyeSeconds << "," << r.photonSeconds << ","
+        csv << "\"" << r.label << "\",";
+        if (byTime) csv << r.budget;
+        else csv << (unsigned long long)std::llround(r.budget);
+        csv << "," << r.photons << "," << r.eyeSeconds << "," << r.photonSeconds << ","
             << r.eyeSeconds + r.photonSeconds << "," << rate << "," << r.image.rmse << "," << r.image.relMse << ","
             << r.region.rmse << "," << r.region.relMse << "\n";
     }
