@@ -69,7 +69,11 @@ std::string tinyScene(const std::string& edit = "") {
     })");
     if (edit == "bad material") scene["shapes"][0]["material"] = "marble";
     fs::path path = workDirectory() / ("scene" + std::to_string(std::hash<std::string>()(edit)) + ".json");
-    std::ofstream(path) << scene.dump();
+    // Tests run in parallel processes that share this file: write it whole, then rename, so a
+    // reader never sees it half-written.
+    fs::path temporary = path.string() + ".partial-" + std::to_string(getpid());
+    std::ofstream(temporary) << scene.dump();
+    fs::rename(temporary, path);
     return path.string();
 }
 
