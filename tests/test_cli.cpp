@@ -71,7 +71,7 @@ std::string tinyScene(const std::string& edit = "") {
     fs::path path = workDirectory() / ("scene" + std::to_string(std::hash<std::string>()(edit)) + ".json");
     // Tests run in parallel processes that share this file: write it whole, then rename, so a
     // reader never sees it half-written.
-    fs::path temporary = path.string() + ".partial-" + std::to_string(getpid());
+    fs::path temporary = path.string() + ".writing-" + std::to_string(getpid());
     std::ofstream(temporary) << scene.dump();
     fs::rename(temporary, path);
     return path.string();
