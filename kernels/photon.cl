@@ -28,7 +28,14 @@ inline void emitPhoton(__global const Light* lights, int lightCount, float rayEp
     }
 #endif
     *origin = light->position.xyz;
-    *direction = sampleUniformSphere(u1, u2);
+    /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it
+     * uniform there; a direction pointing away from a slab the light is outside of can
+     * never reach any geometry, so nothing is lost and the flux shrinks in proportion. */
+    float3 d = sampleUniformSphere(u1, u2);
+    float3 signs = light->emissionSigns.xyz;
+    *direction = (float3)(signs.x == 0.0f ? d.x : signs.x * fabs(d.x), signs.y == 0.0f ? d.y : signs.y * fabs(d.y),
+                          signs.z == 0.0f ? d.z : signs.z * fabs(d.z));
+    *flux *= light->emissionSigns.w;
 }
 
 inline void depositPhoton(float3 point, float3 facing, float3 flux,

@@ -148,7 +148,7 @@ TEST(Render, BatchSizeDoesNotChangeTheImage) {
 TEST(Skips, NoSkipGivesTheSameImage) {
     Scene scene = smallSphere();
     RenderSettings skipping = scene.render, everything = scene.render;
-    everything.skips = Skips{false, false, false, false};
+    everything.skips = Skips{false, false, false, false, false};
     Image a = blockMeans(render(scene, skipping), 8), b = blockMeans(render(scene, everything), 8);
     EXPECT_LT(compareImages(a, b).relMse, 2e-3);
 }
@@ -198,4 +198,27 @@ TEST(Skips, SecondBuildComesFromTheProgramCache) {
     opencl.buildProgram("ppmcl.cl", "-D EYE_STACK_SIZE=16 -D MIN_PATH_WEIGHT=1e-4f -D HAS_SPHERES");
     EXPECT_FALSE(opencl.lastBuildWasCached()) << "other options, another program";
     unsetenv("XDG_CACHE_HOME");
+}
+
+TEST(Skips, EmissionGuidingKeepsTheImage) {
+    Scene scene = smallSphere();
+    std::vector<Light> guided = guidedLights(scene, true);
+    ASSERT_EQ(guided.size(), 1u);
+    // The light is above everything (y 6 > 2) but inside the floor's x and z range.
+    EXPECT_EQ(guided[0].emissionSigns.y, -1.0f);
+    EXPECT_EQ(guided[0].emissionSigns.x, 0.0f);
+    EXPECT_EQ(guided[0].emissionSigns.w, 0.5f);
+    RenderSettings on = scene.render, off = scene.render;
+    off.skips.guiding = false;
+    EXPECT_LT(compareImages(blockMeans(render(scene, on), 8), blockMeans(render(scene, off), 8)).relMse, 2e-3);
+
+    // Geometry all around the light: nothing to skip, emission stays uniform.
+    Scene enclosed = parseScene(R"({
+      "camera": {"eye": [0, 0, 0.5], "look_at": [0, 0, -1], "fov_y": 60, "width": 8, "height": 8},
+      "materials": {"wall": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 2, "material": "wall"}],
+      "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [10, 10, 10]}]})", "enclosed.json");
+    Light uniform = guidedLights(enclosed, true)[0];
+    EXPECT_EQ(uniform.emissionSigns.w, 1.0f);
+    EXPECT_EQ(uniform.emissionSigns.x, 0.0f);
 }

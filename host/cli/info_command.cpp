@@ -56,6 +56,10 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
                 line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
                 line(s.skips.zeroWeight, "HitPoints on black surfaces");
+                float wasted = 0;
+                for (const Light& l : guidedLights(scene, s.skips.guiding)) wasted += l.selectProbability * (1 - l.emissionSigns.w);
+                std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("
+                          << int(100 * wasted + 0.5f) << "% of emission)\n";
                 return ExitOk;
             });
             return status;

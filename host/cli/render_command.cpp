@@ -34,7 +34,7 @@ void RenderFlags::add(CLI::App* command) {
     command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
     command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
     command->add_flag("--no-skip{all}", noSkip,
-                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache");
+                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding");
 }
 
 [[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
@@ -94,12 +94,13 @@ void RenderFlags::apply(RenderSettings& s) const {
     if (noDeposits) s.deposits = false;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
-        if (item == "all") k = Skips{false, false, false, false};
+        if (item == "all") k = Skips{false, false, false, false, false};
+        else if (item == "guiding") k.guiding = false;
         else if (item == "refit") k.refit = false;
         else if (item == "photon-pass") k.photonPass = false;
         else if (item == "zero-weight") k.zeroWeight = false;
         else if (item == "program-cache") k.programCache = false;
-        else fail("no-skip", item, "all, refit, photon-pass, zero-weight or program-cache");
+        else fail("no-skip", item, "all, refit, photon-pass, zero-weight, program-cache or guiding");
     }
     if (!update.empty()) {
         if (update != "photon" && update != "batch") fail("update", update, "photon or batch");

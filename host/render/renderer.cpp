@@ -43,7 +43,7 @@ void Renderer::begin() {
     primitives_ = upload("primitives", bvh_.primitives);
     bvhNodes_ = upload("the scene BVH", bvh_.nodes);
     materials_ = upload("materials", scene_.materials);
-    lights_ = upload("lights", scene_.lights);
+    lights_ = upload("lights", guidedLights(scene_, settings_.skips.guiding));
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
     radius2Table_ = upload("the radius table", schedule_.radius2);

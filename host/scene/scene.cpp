@@ -58,6 +58,34 @@ Camera makeCamera(const CameraSpec& spec) {
     return camera;
 }
 
+std::vector<Light> guidedLights(const Scene& scene, bool enabled) {
+    std::vector<Light> lights = scene.lights;
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const Primitive& p : scene.primitives) {
+        glm::vec3 a(p.a.x, p.a.y, p.a.z);
+        auto grow = [&](glm::vec3 q) { lo = glm::min(lo, q); hi = glm::max(hi, q); };
+        if (p.type == PRIMITIVE_SPHERE) {
+            grow(a - glm::vec3(p.a.w));
+            grow(a + glm::vec3(p.a.w));
+        } else {
+            glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
+            grow(a); grow(a + e1); grow(a + e2); grow(a + e1 + e2);
+        }
+    }
+    for (Light& light : lights) {
+        float signs[3] = {0, 0, 0}, fraction = 1;
+        glm::vec3 c(light.position.x, light.position.y, light.position.z);
+        if (enabled && light.type == LIGHT_POINT)
+            for (int k = 0; k < 3; ++k) {
+                if (c[k] > hi[k]) signs[k] = -1;
+                if (c[k] < lo[k]) signs[k] = 1;
+                if (signs[k] != 0) fraction *= 0.5f;
+            }
+        light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
+    }
+    return lights;
+}
+
 void finalizeScene(Scene& scene) {
     // A light without power emits no photon; keeping it would only give it probability 0.
     scene.lights.erase(std::remove_if(scene.lights.begin(), scene.lights.end(),
@@ -93,6 +121,7 @@ void finalizeScene(Scene& scene) {
     }
     scene.boundsLo = lo;
     scene.boundsHi = hi;
+    for (Light& light : scene.lights) light.emissionSigns = float4{0, 0, 0, 1};
 }
 
 } // namespace ppmcl

@@ -33,6 +33,7 @@ struct Skips {
     bool photonPass = true;     // no photon pass where no light can bounce (direct by rays only)
     bool zeroWeight = true;     // no HitPoints whose weight is zero (black surfaces)
     bool programCache = true;   // reuse built kernel binaries from disk
+    bool guiding = true;        // point lights emit only toward the box of all geometry
 };
 
 struct RenderSettings {
@@ -84,7 +85,12 @@ struct Scene {
 // right = normalize(forward x up), so world +x is on the image's right when looking down -z.
 Camera makeCamera(const CameraSpec& spec);
 
-// Light selection probabilities in proportion to mean power over RGB; recomputes bounds.
+// Light selection probabilities in proportion to mean power over RGB; recomputes bounds;
+// no emission guiding (guidedLights adds it).
 void finalizeScene(Scene& scene);
+
+// The scene's lights with emission guiding: a point light outside the box of all geometry
+// along an axis emits only toward it (see Light::emissionSigns). `enabled` false: uniform.
+std::vector<Light> guidedLights(const Scene& scene, bool enabled);
 
 } // namespace ppmcl

@@ -39,6 +39,11 @@ typedef struct {
     float4 position; /* sphere light: centre, w = radius */
     float4 power;    /* total emitted power in W (point light: 4 pi I) */
     float4 radiance; /* sphere light: emitted radiance P / (pi A); point light: intensity I */
+    /* Emission guiding (point lights): per axis, -1 or +1 forces the sign of the direction's
+     * component toward the box of all geometry when the light is outside that slab, 0 leaves
+     * it free; w = the fraction of the sphere of directions left (2^-axes), by which the flux
+     * is scaled so the estimate stays unbiased. (0, 0, 0, 1): no guiding. */
+    float4 emissionSigns;
     int type;
     float selectCdf; /* lights are chosen for emission in proportion to power */
     float selectProbability;
