@@ -14,10 +14,16 @@ inline float3 batchSum(__global const HitPointState* state) {
 #endif
 }
 
-__kernel void endBatch(__global HitPointState* states, uint hitPointCount, float alpha) {
+/* totals: per HitPoint 4 doubles (as bits), the per-photon rule's running u = tau / R^2 when
+ * the device sums in double; the host then never reads the states between batches. */
+__kernel void endBatch(__global HitPointState* states, uint hitPointCount, float alpha, __global ulong* totals) {
     uint i = get_global_id(0);
     if (i >= hitPointCount) return;
     __global HitPointState* state = states + i;
+#if defined(UPDATE_PER_PHOTON) && defined(ACCUMULATE_DOUBLE)
+    for (int c = 0; c < 3; ++c)
+        totals[4 * i + c] = as_ulong(as_double(totals[4 * i + c]) + as_double(state->batchFluxWide[c]));
+#endif
 #ifdef UPDATE_BATCH
     uint m = state->batchCount;
     if (m > 0) {

@@ -264,7 +264,7 @@ TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
     for (int batch = 0; batch < 60; ++batch) {
         unsigned m = 1 + rng() % 5000;
         run(feed, m, state, 0.0f, f4(0.25, 0.25, 0.25), tableBuffer, cl_uint(1), 0.0f, 0.0f, cl_uint(m));
-        run(endBatch, 1, state, cl_uint(1), float(alpha));
+        run(endBatch, 1, state, cl_uint(1), float(alpha), buffer(std::vector<cl_ulong>(4, 0)));
         long double ratio = (n + alpha * m) / (n + m);
         radius2 *= ratio;
         tau = (tau + 0.25L * m) * ratio;

@@ -145,7 +145,7 @@ TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
         unsigned m = unsigned(std::max<unsigned long long>(1, fed / 20)); // batches grow with the count, as photons do
         m = unsigned(std::min<unsigned long long>(m, 1'000'000'000ULL - fed));
         run(add, 1, state, cl_uint(m), float4{1, 1, 1, 0});
-        run(endBatch, 1, state, cl_uint(1), float(alpha));
+        run(endBatch, 1, state, cl_uint(1), float(alpha), buffer(std::vector<cl_ulong>(4, 0)));
         long double ratio = (n + alpha * m) / (n + m);
         radius2 *= ratio;
         tau = (tau + m) * ratio;

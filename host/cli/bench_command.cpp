@@ -183,11 +183,10 @@ int runBench(const BenchOptions& o) {
                 renderer.begin();
                 for (size_t b = 0; b < budgets.size(); ++b) {
                     for (;;) {
-                        RenderStats s = renderer.stats();
-                        double spent = byTime ? s.eyePassSeconds + s.photonPassSeconds : double(s.photonsEmitted);
+                        double spent = byTime ? renderer.elapsedSeconds() : double(renderer.photonsEmitted());
                         if (spent >= budgets[b] || renderer.finished()) break;
                         uint64_t step = settings.batch;
-                        if (!byTime) step = std::min<uint64_t>(step, uint64_t(budgets[b]) - s.photonsEmitted);
+                        if (!byTime) step = std::min<uint64_t>(step, uint64_t(budgets[b]) - renderer.photonsEmitted());
                         renderer.step(step);
                     }
                     RenderStats s = renderer.stats();

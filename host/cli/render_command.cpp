@@ -189,7 +189,7 @@ int RenderCommand::run() const {
     auto writeAll = [&](const Renderer& renderer) {
         Image image = renderer.snapshot();
         std::map<std::string, std::string> metadata = {
-            {"ppmcl:photons_emitted", std::to_string(renderer.stats().photonsEmitted)}, {"ppmcl:scene", scenePath}};
+            {"ppmcl:photons_emitted", std::to_string(renderer.photonsEmitted())}, {"ppmcl:scene", scenePath}};
         for (const std::string& target : targets) writeImage(image, target, metadata);
     };
 
@@ -212,16 +212,17 @@ int RenderCommand::run() const {
                 writeAll(renderer);
                 lastSnapshot = std::chrono::steady_clock::now();
             }
-            RenderStats stats = renderer.stats();
-            double elapsed = stats.photonPassSeconds;
+            // Progress from the host's own counters: stats() would read the HitPoints back.
+            double elapsed = renderer.elapsedSeconds();
+            uint64_t emitted = renderer.photonsEmitted();
             if (terminal) {
-                double rate = stats.photonsPerSecond();
-                double eta = rate > 0 ? (settings.photons - stats.photonsEmitted) / rate : 0;
-                std::fprintf(stderr, "\rphotons %s/%s  %s/s  elapsed %s  ETA %s   ", formatCount(stats.photonsEmitted).c_str(),
-                             formatCount(settings.photons).c_str(), formatCount(rate).c_str(), formatSeconds(elapsed).c_str(),
+                double rate = emitted / std::max(1e-9, elapsed);
+                double eta = rate > 0 ? (settings.photons - emitted) / rate : 0;
+                std::fprintf(stderr, "\rphotons %s/%s  %s/s  elapsed %s  ETA %s   ", formatCount(double(emitted)).c_str(),
+                             formatCount(double(settings.photons)).c_str(), formatCount(rate).c_str(), formatSeconds(elapsed).c_str(),
                              formatSeconds(eta).c_str());
             }
-            if (settings.timeLimitSeconds > 0 && elapsed + stats.eyePassSeconds >= settings.timeLimitSeconds) break;
+            if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
         }
         writeAll(renderer);
         RenderStats stats = renderer.stats();

@@ -104,6 +104,8 @@ void Renderer::uploadHitPoints() {
     kdNodes_ = upload("the HitPoint kd-tree", tree_.nodes);
     kdMaxRadius2_ = opencl_.createBuffer("the kd-tree radii", tree_.nodes.size() * sizeof(float), CL_MEM_READ_WRITE);
     irradiance_ = upload("direct irradiance", std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
+    deviceTotals_ = upload("per-HitPoint totals", std::vector<cl_ulong>(deviceDrains() ? 4 * hitPoints_.size() : 1, 0),
+                           CL_MEM_READ_WRITE);
     refitTree();
 }
 
@@ -128,9 +130,14 @@ void Renderer::sampleDirectLight(int samples) {
     }
 }
 
-void Renderer::readStates() {
-    if (!states_.empty())
+bool Renderer::deviceDrains() const {
+    return settings_.update == UpdateRule::PerPhoton && accumulatesInDouble(settings_, opencl_.description());
+}
+
+void Renderer::refreshStates() const {
+    if (statesStale_ && !states_.empty())
         opencl_.queue().enqueueReadBuffer(stateBuffer_, CL_TRUE, 0, states_.size() * sizeof(HitPointState), states_.data());
+    statesStale_ = false;
 }
 
 bool Renderer::photonPassNeeded() const {
@@ -158,24 +165,21 @@ uint64_t Renderer::step(uint64_t photons) {
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
-        if (settings_.update == UpdateRule::PerPhoton) {
+        statesStale_ = true;
+        if (settings_.update == UpdateRule::PerPhoton && !deviceDrains()) {
             // Float sums are drained into double every batch so 10^9 small additions keep
-            // their digits (PPM-MATH.md, "Where float32 breaks").
-            readStates();
-            bool wide = accumulatesInDouble(settings_, opencl_.description());
-            for (size_t i = 0; i < states_.size(); ++i) {
-                const HitPointState& s = states_[i];
-                glm::dvec3 sum(s.batchFlux.x, s.batchFlux.y, s.batchFlux.z);
-                if (wide) std::memcpy(&sum[0], s.batchFluxWide, 3 * sizeof(double));
-                fluxOverRadius2_[i] += sum;
-            }
+            // their digits (PPM-MATH.md, "Where float32 breaks"); with double sums the
+            // endBatch kernel does this on the device and nothing is read back.
+            refreshStates();
+            for (size_t i = 0; i < states_.size(); ++i)
+                fluxOverRadius2_[i] += glm::dvec3(states_[i].batchFlux.x, states_[i].batchFlux.y, states_[i].batchFlux.z);
         }
-        setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha));
+        setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
         enqueueKernel(queue, endBatchKernel_, states_.size(), settings_.workGroupSize);
         if (settings_.skips.refit) refitTree(); // without it the tree keeps R0 bounds, as the thesis' queries
         if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
             sampleDirectLight(settings_.directSamplesPerBatch);
-        if (settings_.update == UpdateRule::Batch) readStates();
+        statesStale_ = true;
         queue.finish();
     }
     photonsEmitted_ += photons;
@@ -193,12 +197,19 @@ Image Renderer::snapshot() const {
         opencl_.queue().enqueueReadBuffer(irradiance_, CL_TRUE, 0, irradiance.size() * sizeof(float4), irradiance.data());
     }
     double emitted = double(std::max<uint64_t>(1, photonsEmitted_));
+    refreshStates();
+    std::vector<double> totals;
+    if (deviceDrains() && !hitPoints_.empty()) {
+        totals.resize(4 * hitPoints_.size());
+        opencl_.queue().enqueueReadBuffer(deviceTotals_, CL_TRUE, 0, totals.size() * sizeof(double), totals.data());
+    }
     for (size_t i = 0; i < hitPoints_.size(); ++i) {
         const HitPoint& h = hitPoints_[i];
         glm::dvec3 radiance(0);
         if (photonsEmitted_ > 0) {
             if (settings_.update == UpdateRule::PerPhoton) {
-                radiance = fluxOverRadius2_[i] / (M_PI * emitted);
+                glm::dvec3 u = totals.empty() ? fluxOverRadius2_[i] : glm::dvec3(totals[4 * i], totals[4 * i + 1], totals[4 * i + 2]);
+                radiance = u / (M_PI * emitted);
             } else {
                 const HitPointState& s = states_[i];
                 radiance = glm::dvec3(s.flux.x, s.flux.y, s.flux.z) / (M_PI * double(s.radius2) * emitted);
@@ -217,6 +228,7 @@ Image Renderer::snapshot() const {
 RenderStats Renderer::stats() const {
     RenderStats stats = stats_;
     stats.photonsEmitted = photonsEmitted_;
+    refreshStates();
     for (const HitPointState& s : states_) {
         stats.maxPhotonsAtHitPoint = std::max<uint64_t>(stats.maxPhotonsAtHitPoint, s.count);
         stats.photonsAccepted += s.count;

@@ -47,10 +47,12 @@ public:
 
     // The current estimate: a valid image after any number of batches.
     Image snapshot() const;
-    RenderStats stats() const;
+    RenderStats stats() const; // reads the HitPoint states back: call per snapshot, not per batch
+    uint64_t photonsEmitted() const { return photonsEmitted_; }
+    double elapsedSeconds() const { return stats_.eyePassSeconds + stats_.photonPassSeconds; } // eye + photon pass
 
     const std::vector<HitPoint>& hitPoints() const { return hitPoints_; }
-    const std::vector<HitPointState>& hitPointStates() const { return states_; }
+    const std::vector<HitPointState>& hitPointStates() const { refreshStates(); return states_; }
     const RenderSettings& settings() const { return settings_; }
 
 private:
@@ -58,7 +60,8 @@ private:
     void uploadHitPoints();
     void refitTree();
     void sampleDirectLight(int samples);
-    void readStates();
+    void refreshStates() const; // states_ from the device, if a batch ran since the last read
+    bool deviceDrains() const;  // per-photon rule with double sums: totals kept on the device
     template <typename T>
     cl::Buffer upload(const char* what, const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_ONLY);
 
@@ -72,13 +75,14 @@ private:
     HitPointTree tree_;
     RadiusSchedule schedule_;
     std::vector<HitPoint> hitPoints_;
-    std::vector<HitPointState> states_;
-    std::vector<glm::dvec3> fluxOverRadius2_; // per-photon rule: u = tau / R^2, drained per batch
+    mutable std::vector<HitPointState> states_;
+    mutable bool statesStale_ = false;
+    std::vector<glm::dvec3> fluxOverRadius2_; // per-photon rule: u = tau / R^2, drained per batch by the host
     std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
     int directSamples_ = 0;
 
     cl::Buffer primitives_, bvhNodes_, materials_, lights_, camera_;
-    cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, irradiance_;
+    cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, irradiance_, deviceTotals_;
 
     uint64_t photonsEmitted_ = 0;
     RenderStats stats_;
