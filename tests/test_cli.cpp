@@ -106,7 +106,8 @@ TEST(Cli, BadSceneExitsTwoNamingTheFieldAndWritesNothing) {
 TEST(Cli, BadFlagsExitTwo) {
     fs::path out = workDirectory() / "never.exr";
     for (const char* flags : {"--alpha 1.5", "--alpha x", "--radius 0", "--photons -3", "--photons 10Q", "--update sometimes",
-                              "--time never", "--batch 0", "-o /nonexistent-directory/x.exr", "-o out.tiff", "--bogus-flag"}) {
+                              "--time never", "--batch 0", "-o /nonexistent-directory/x.exr", "-o out.tiff", "--bogus-flag",
+                              "--stats-json /nonexistent-directory/s.json", "--no-skip=bogus"}) {
         fs::remove(out);
         Result r = runPpmcl("render " + tinyScene() + " " + flags + (std::string(flags).find("-o ") == 0 ? "" : " -o " + out.string()));
         EXPECT_EQ(r.exitCode, 2) << flags << ": " << r.output;

@@ -152,8 +152,11 @@ int runBench(const BenchOptions& o) {
         }
         if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
             throw SceneError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
-        for (const std::string& path : {o.csv, o.plot})
-            if (!path.empty()) checkOutputPath(path + (path.size() > 4 && path.substr(path.size() - 4) == ".png" ? "" : ".png"));
+        if (!o.csv.empty()) checkOutputDirectory(o.csv);
+        if (!o.plot.empty()) {
+            if (o.plot.size() < 4 || o.plot.substr(o.plot.size() - 4) != ".png") throw SceneError("--plot " + o.plot + ": expected a .png file");
+            checkOutputDirectory(o.plot);
+        }
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitBadInput;

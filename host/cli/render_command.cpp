@@ -172,7 +172,7 @@ int RenderCommand::run() const {
         for (const std::string& target : targets) checkOutputPath(target);
         if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
             throw SceneError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
-        if (!statsJson.empty()) checkOutputPath(statsJson + ".png"); // same directory test
+        if (!statsJson.empty()) checkOutputDirectory(statsJson);
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitBadInput;

@@ -27,6 +27,10 @@ static std::string extension(const std::string& path) {
 void checkOutputPath(const std::string& path) {
     std::string e = extension(path);
     if (e != ".exr" && e != ".png") throw std::runtime_error(path + ": expected an output file ending in .exr or .png");
+    checkOutputDirectory(path);
+}
+
+void checkOutputDirectory(const std::string& path) {
     fs::path directory = fs::path(path).parent_path();
     if (directory.empty()) directory = ".";
     if (!fs::is_directory(directory)) throw std::runtime_error(path + ": directory " + directory.string() + " does not exist");

@@ -21,8 +21,9 @@ void writeImage(const Image& image, const std::string& path,
                 const std::map<std::string, std::string>& metadata = {});
 Image readImage(const std::string& path);
 
-// Throws std::runtime_error if `path` has an extension other than .exr/.png or its directory
-// is not writable: checked before a render starts, not after.
+// Throws std::runtime_error if the directory `path` would be written in is missing or not
+// writable: checked before a render starts, not after. checkOutputPath also wants .exr/.png.
+void checkOutputDirectory(const std::string& path);
 void checkOutputPath(const std::string& path);
 
 float linearToSrgb(float linear);

@@ -52,7 +52,6 @@ public:
     double elapsedSeconds() const { return stats_.eyePassSeconds + stats_.photonPassSeconds; } // eye + photon pass
 
     const std::vector<HitPoint>& hitPoints() const { return hitPoints_; }
-    const std::vector<HitPointState>& hitPointStates() const { refreshStates(); return states_; }
     const RenderSettings& settings() const { return settings_; }
 
 private:
