@@ -43,6 +43,7 @@ endif()
 
 # Scene model and loading: no OpenCL, so the fuzzer and the loader tests need nothing else.
 add_library(ppmcl_scene STATIC
+  host/scene/emission_guide.cpp
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
   host/scene/mesh_loader.cpp)
@@ -57,6 +58,7 @@ add_library(ppmcl_core STATIC
   host/device/tuning_cache.cpp
   host/device/disk_cache.cpp
   host/render/radius_schedule.cpp
+  host/render/reachability.cpp
   host/render/renderer.cpp
   host/film/image.cpp
   host/film/metrics.cpp

@@ -27,16 +27,15 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         if (light->type == LIGHT_SPHERE) {
             float radius = light->position.w;
             if (distance <= radius) continue; /* inside the emitter: it is not seen from here */
-            float sinMax2 = radius * radius / distance2;
-            float cosMax = sqrt(fmax(0.0f, 1.0f - sinMax2));
-            float3 direction = sampleCone(toLight / distance, cosMax, rngNextFloat(&rng), rngNextFloat(&rng));
+            float oneMinusCosMax = coneOneMinusCos(radius * radius / distance2);
+            float3 direction = sampleCone(toLight / distance, oneMinusCosMax, rngNextFloat(&rng), rngNextFloat(&rng));
             float cosine = dot(direction, normal);
             if (cosine <= 0.0f) continue;
             float tLight = intersectSphere(light->position.xyz, radius, origin, direction, 0.0f, NO_HIT);
             if (tLight == NO_HIT) tLight = distance - radius; /* grazing the rim in float */
             if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
                 continue;
-            irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * (1.0f - cosMax));
+            irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * oneMinusCosMax);
             continue;
         }
 #endif

@@ -1,42 +1,13 @@
 /* Photon pass: one work-item traces one photon from a light (chosen in proportion to power)
  * through mirrors, glass and diffuse bounces (Russian roulette, maxDepth interactions), and
  * at every diffuse hit updates each HitPoint within its current radius. */
+#include "emission.h"
 #include "hitpoint_update.h"
 #include "shared/kdtree.h"
 #include "shared/optics.h"
 
 /* HitPoints receive only photons arriving on their side of the surface. */
 #define NORMAL_COSINE_MIN 1e-3f
-
-inline void emitPhoton(__global const Light* lights, int lightCount, float rayEpsilon, Rng* rng,
-                       float3* origin, float3* direction, float3* flux) {
-    float choice = rngNextFloat(rng);
-    int index = lightCount - 1;
-    for (int i = 0; i < lightCount - 1; ++i) {
-        if (choice < lights[i].selectCdf) { index = i; break; }
-    }
-    __global const Light* light = lights + index;
-    *flux = light->power.xyz / light->selectProbability;
-    float u1 = rngNextFloat(rng), u2 = rngNextFloat(rng);
-#ifdef HAS_SPHERE_LIGHTS
-    if (light->type == LIGHT_SPHERE) {
-        /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter. */
-        float3 normal = sampleUniformSphere(u1, u2);
-        *origin = light->position.xyz + normal * (light->position.w + rayEpsilon);
-        *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
-        return;
-    }
-#endif
-    *origin = light->position.xyz;
-    /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it
-     * uniform there; a direction pointing away from a slab the light is outside of can
-     * never reach any geometry, so nothing is lost and the flux shrinks in proportion. */
-    float3 d = sampleUniformSphere(u1, u2);
-    float3 signs = light->emissionSigns.xyz;
-    *direction = (float3)(signs.x == 0.0f ? d.x : signs.x * fabs(d.x), signs.y == 0.0f ? d.y : signs.y * fabs(d.y),
-                          signs.z == 0.0f ? d.z : signs.z * fabs(d.z));
-    *flux *= light->emissionSigns.w;
-}
 
 inline void depositPhoton(float3 point, float3 facing, float3 flux,
                           __global const HitPoint* hitPoints, __global HitPointState* states,
@@ -60,7 +31,8 @@ inline void depositPhoton(float3 point, float3 facing, float3 flux,
 
 __kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
                            __global const Material* materials, __global const Light* lights,
-                           int lightCount, __global const HitPoint* hitPoints,
+                           int lightCount, __global const EmissionCone* cones,
+                           __global const HitPoint* hitPoints,
                            __global HitPointState* states, __global const KdNode* kdNodes,
                            __global const float* kdMaxRadius2, int kdFirstLeaf,
                            __global const float* radius2Table, uint tableSize, float scheduleA,
@@ -70,7 +42,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
     if (id >= photonCount) return;
     Rng rng = rngCreate(seed, firstPhoton + id);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, rayEpsilon, &rng, &origin, &direction, &flux);
+    emitPhoton(lights, lightCount, cones, rayEpsilon, &rng, &origin, &direction, &flux);
 
     for (int depth = 0; depth < maxDepth; ++depth) {
         int primitiveIndex;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "accel/kdtree.h"
@@ -9,6 +10,8 @@
 #include "kernels/shared/estimator.h"
 #include "kernels/shared/geometry.h"
 #include "render/radius_schedule.h"
+#include "scene/emission_guide.h"
+#include "scene/scene_loader.h"
 
 using namespace ppmcl;
 using namespace ppmcl::testing;
@@ -309,4 +312,64 @@ TEST(Kernels, ABuildFailureShowsTheBuildLog) {
         EXPECT_NE(message.find("build log"), std::string::npos) << message;
         EXPECT_NE(message.find("undefinedName"), std::string::npos) << message; // the compiler's own words
     }
+}
+
+TEST(Kernels, StructLayoutsAgreeWithTheHost) {
+    cl::Program program = buildUnitTestProgram("");
+    cl::Kernel kernel(program, "structSizes");
+    cl::Buffer sizes(context().context(), CL_MEM_WRITE_ONLY, 9 * sizeof(cl_int));
+    run(kernel, 1, sizes);
+    std::vector<cl_int> device = read<cl_int>(sizes, 9);
+    std::vector<size_t> host = {sizeof(Primitive), sizeof(Material), sizeof(Light), sizeof(EmissionCone), sizeof(BvhNode),
+                                sizeof(KdNode), sizeof(HitPoint), sizeof(HitPointState), sizeof(Camera)};
+    for (size_t i = 0; i < host.size(); ++i) EXPECT_EQ(size_t(device[i]), host[i]) << "struct " << i;
+}
+
+// Guided emission from sphere's point light (half-space guiding and a caustic cone around the
+// glass ball): the flux photons carry into any region of directions must be the light's power
+// times the region's share of the sphere of directions, as for uniform emission; only the
+// half-space that reaches no geometry is left empty (its flux would have reached nothing).
+TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
+    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
+    EmissionGuide guide = guideEmission(scene, Skips{}, 0.5);
+    ASSERT_EQ(guide.causticLights, 1);
+    ASSERT_EQ(guide.lights[0].coneCount, 1);
+    ASSERT_EQ(guide.lights[0].emissionSigns.y, -1.0f);
+    cl::Program program = buildUnitTestProgram("-D HAS_EMISSION_CONES");
+    cl::Kernel kernel(program, "emitEach");
+    const int n = 4'000'000;
+    cl::Buffer origins(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    cl::Buffer directions(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    cl::Buffer fluxes(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    run(kernel, n, buffer(guide.lights), cl_int(guide.lights.size()), buffer(guide.cones), origins, directions, fluxes,
+        cl_ulong(7), cl_int(n));
+    std::vector<float4> d = read<float4>(directions, n), flux = read<float4>(fluxes, n);
+
+    // Regions: the cone toward the ball (in double, from the scene), four bands of equal solid
+    // angle in the lower half (-y is toward the floor), and the upper half.
+    dvec light = {4, 6, 3}, toBall = unit(sub({0, 1, 0}, light));
+    double distance = std::sqrt(50.0), cosCone = std::sqrt(1 - 1 / (distance * distance));
+    struct Region { const char* name; double solidAngle; std::function<bool(dvec)> contains; };
+    std::vector<Region> regions = {
+        {"cone toward the ball", 2 * M_PI * (1 - cosCone), [&](dvec v) { return dotd(v, toBall) >= cosCone; }},
+        {"upper half", 0, [](dvec v) { return v[1] > 0; }},
+    };
+    for (int band = 0; band < 4; ++band)
+        regions.push_back({"lower band", 2 * M_PI * 0.25, [band](dvec v) { return v[1] <= -0.25 * band && v[1] > -0.25 * (band + 1); }});
+    double power = guide.lights[0].power.x;
+    for (const Region& region : regions) {
+        double sum = 0, sum2 = 0;
+        for (int i = 0; i < n; ++i)
+            if (region.contains(d3(d[i]))) { sum += flux[i].x; sum2 += double(flux[i].x) * flux[i].x; }
+        double mean = sum / n, standardError = std::sqrt((sum2 / n - mean * mean) / n);
+        double expected = power * region.solidAngle / (4 * M_PI);
+        EXPECT_NEAR(mean, expected, 5 * standardError + 1e-9 * power) << region.name;
+        if (expected > 0) {
+            EXPECT_NEAR(mean / expected, 1.0, 0.01) << region.name;
+        }
+    }
+    // The cone gets far more photons than its solid angle: that is the point.
+    int inCone = 0;
+    for (int i = 0; i < n; ++i) inCone += regions[0].contains(d3(d[i]));
+    EXPECT_GT(inCone, n * 0.45);
 }

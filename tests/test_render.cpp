@@ -8,6 +8,7 @@
 #include "film/metrics.h"
 #include "opencl_fixture.h"
 #include "render/renderer.h"
+#include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
 
 using namespace ppmcl;
@@ -148,7 +149,7 @@ TEST(Render, BatchSizeDoesNotChangeTheImage) {
 TEST(Skips, NoSkipGivesTheSameImage) {
     Scene scene = smallSphere();
     RenderSettings skipping = scene.render, everything = scene.render;
-    everything.skips = Skips{false, false, false, false, false};
+    everything.skips = Skips::none();
     Image a = blockMeans(render(scene, skipping), 8), b = blockMeans(render(scene, everything), 8);
     EXPECT_LT(compareImages(a, b).relMse, 2e-3);
 }
@@ -202,13 +203,14 @@ TEST(Skips, SecondBuildComesFromTheProgramCache) {
 
 TEST(Skips, EmissionGuidingKeepsTheImage) {
     Scene scene = smallSphere();
-    std::vector<Light> guided = guidedLights(scene, true);
+    std::vector<Light> guided = guideEmission(scene, Skips{}, 0.5).lights;
     ASSERT_EQ(guided.size(), 1u);
     // The light is above everything (y 6 > 2) but inside the floor's x and z range.
     EXPECT_EQ(guided[0].emissionSigns.y, -1.0f);
     EXPECT_EQ(guided[0].emissionSigns.x, 0.0f);
     EXPECT_EQ(guided[0].emissionSigns.w, 0.5f);
     RenderSettings on = scene.render, off = scene.render;
+    on.skips.causticGuiding = off.skips.causticGuiding = false;
     off.skips.guiding = false;
     EXPECT_LT(compareImages(blockMeans(render(scene, on), 8), blockMeans(render(scene, off), 8)).relMse, 2e-3);
 
@@ -218,7 +220,86 @@ TEST(Skips, EmissionGuidingKeepsTheImage) {
       "materials": {"wall": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
       "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 2, "material": "wall"}],
       "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [10, 10, 10]}]})", "enclosed.json");
-    Light uniform = guidedLights(enclosed, true)[0];
+    Light uniform = guideEmission(enclosed, Skips{}, 0.5).lights[0];
     EXPECT_EQ(uniform.emissionSigns.w, 1.0f);
     EXPECT_EQ(uniform.emissionSigns.x, 0.0f);
+}
+
+// Caustic guiding aims half of a point light's photons at the glass: the image must not move
+// beyond the noise, on sphere and where diffuse geometry surrounds the light (a glass ball
+// beside the light inside a closed diffuse sphere, seen from inside).
+TEST(Skips, CausticGuidingKeepsTheImage) {
+    Scene sphere = smallSphere();
+    ASSERT_EQ(guideEmission(sphere, Skips{}, 0.5).causticLights, 1);
+    RenderSettings on = sphere.render, off = sphere.render;
+    off.skips.causticGuiding = false;
+    Image guided = render(sphere, on), uniform = render(sphere, off);
+    double relMse = compareImages(blockMeans(guided, 8), blockMeans(uniform, 8)).relMse;
+    EXPECT_LT(relMse, 5e-4);
+    // A 5 % dimmer image is caught: the check can fail.
+    Image dimmer = uniform;
+    for (float& v : dimmer.rgb) v *= 0.95f;
+    double dimmerRelMse = compareImages(blockMeans(guided, 8), blockMeans(dimmer, 8)).relMse;
+    EXPECT_GT(dimmerRelMse, 2 * relMse);
+    std::printf("sphere, 8x8 block relMSE: caustic guiding on vs off %.2e; vs off and 5%% dimmer %.2e\n", relMse, dimmerRelMse);
+
+    Scene room = parseScene(R"({
+      "camera": {"eye": [0, 0, 2.5], "look_at": [0, -1, 0], "fov_y": 70, "width": 48, "height": 48},
+      "materials": {"wall": {"type": "diffuse", "albedo": [0.6, 0.6, 0.6]},
+                    "glass": {"type": "glass", "ior": 1.5, "tint": [1, 1, 1]}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 3, "material": "wall"},
+                 {"type": "sphere", "center": [0.8, -1.2, 0], "radius": 0.6, "material": "glass"}],
+      "lights": [{"type": "point", "position": [0, 1.5, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 4000000, "batch": 1000000, "initial_radius": 0.15}})", "room.json");
+    EmissionGuide guide = guideEmission(room, Skips{}, 0.5);
+    ASSERT_EQ(guide.causticLights, 1);
+    EXPECT_EQ(guide.lights[0].emissionSigns.w, 1.0f) << "geometry all around: no half-space to skip";
+    on = off = room.render;
+    off.skips.causticGuiding = false;
+    relMse = compareImages(blockMeans(render(room, on), 8), blockMeans(render(room, off), 8)).relMse;
+    EXPECT_LT(relMse, 5e-4);
+    std::printf("room, 8x8 block relMSE: caustic guiding on vs off %.2e\n", relMse);
+}
+
+// A diffuse ball under a point light, nothing else: the ball's far side faces no light and no
+// surface, so its HitPoints are not stored, and the image does not change at all.
+TEST(Skips, HitPointsFacingAwayFromAllLightAreNotStored) {
+    Scene ball = parseScene(R"({
+      "camera": {"eye": [3, 0, 0], "look_at": [0, 0, 0], "fov_y": 40, "width": 48, "height": 48},
+      "materials": {"white": {"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "white"}],
+      "lights": [{"type": "point", "position": [0, 4, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 1000000, "batch": 500000, "initial_radius": 0.1}})", "ball.json");
+    for (DirectLight direct : {DirectLight::Photons, DirectLight::Rays}) {
+        RenderSettings skipping = ball.render, storing = ball.render;
+        skipping.direct = storing.direct = direct;
+        storing.skips.facingAway = false;
+        Renderer a(ball, skipping, ppmcl::testing::context()), b(ball, storing, ppmcl::testing::context());
+        a.begin();
+        b.begin();
+        // The light at height 4 sees the cap above y = 1/4 of the unit ball; from the side the
+        // camera sees about that share of the ball lit, the rest facing away.
+        EXPECT_GT(a.stats().hitPointsFacingAway, b.stats().hitPoints / 3) << toString(direct);
+        EXPECT_EQ(a.stats().hitPoints + a.stats().hitPointsFacingAway, b.stats().hitPoints);
+        while (!a.finished()) a.step(skipping.batch);
+        while (!b.finished()) b.step(storing.batch);
+        Image skipped = a.snapshot(), stored = b.snapshot();
+        if (direct == DirectLight::Rays) {
+            // Shadow rays and bounced photons alike never reach the far side: same image.
+            EXPECT_EQ(a.stats().photonsAccepted, b.stats().photonsAccepted);
+            EXPECT_LT(compareImages(skipped, stored).relMse, 1e-9);
+            continue;
+        }
+        // With direct light by photons, a far-side HitPoint within its radius of the
+        // terminator takes photons landing on the lit side: blur, which shrinks with the
+        // radius, since its exact radiance is zero. Not storing it removes only that light.
+        EXPECT_LE(a.stats().photonsAccepted, b.stats().photonsAccepted);
+        EXPECT_GT(a.stats().photonsAccepted, b.stats().photonsAccepted * 0.95);
+        EXPECT_LT(compareImages(skipped, stored).relMse, 1e-4);
+        // Per pixel the compare-exchange race reorders photons (see Render.SameSeedSameImage), so
+        // only the total is checked: it can only lose that blur.
+        double skippedTotal = 0, storedTotal = 0;
+        for (size_t i = 0; i < skipped.rgb.size(); ++i) { skippedTotal += skipped.rgb[i]; storedTotal += stored.rgb[i]; }
+        EXPECT_LT(skippedTotal, storedTotal * 1.0001);
+    }
 }

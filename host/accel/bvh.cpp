@@ -3,28 +3,15 @@
 #include <algorithm>
 #include <glm/glm.hpp>
 
+#include "scene/scene.h"
+
 namespace ppmcl {
 namespace {
 
-struct Box {
-    glm::vec3 lo{INFINITY}, hi{-INFINITY};
-    void grow(glm::vec3 p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
-    void grow(const Box& b) { lo = glm::min(lo, b.lo); hi = glm::max(hi, b.hi); }
-};
-
-glm::vec3 vec(float4 v) { return glm::vec3(v.x, v.y, v.z); }
+using Box = Bounds;
 
 Box bounds(const Primitive& p) {
-    Box box;
-    if (p.type == PRIMITIVE_SPHERE) {
-        box.grow(vec(p.a) - glm::vec3(p.a.w));
-        box.grow(vec(p.a) + glm::vec3(p.a.w));
-    } else {
-        box.grow(vec(p.a));
-        box.grow(vec(p.a) + vec(p.edge1));
-        box.grow(vec(p.a) + vec(p.edge2));
-        if (p.type == PRIMITIVE_QUAD) box.grow(vec(p.a) + vec(p.edge1) + vec(p.edge2));
-    }
+    Box box = primitiveBounds(p);
     // Flat shapes get a little thickness so the slab test sees them at every angle.
     glm::vec3 extent = box.hi - box.lo;
     glm::vec3 pad = glm::max(glm::abs(box.lo), glm::abs(box.hi)) * 1e-6f +

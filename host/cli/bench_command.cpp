@@ -61,9 +61,17 @@ std::vector<Configuration> configurations(const RenderSettings& base, const std:
                 std::string* field = key == "update" ? &flags.update : key == "counting" ? &flags.counting
                                    : key == "direct" ? &flags.direct : key == "alpha" ? &flags.alpha
                                    : key == "radius" ? &flags.radius : key == "batch" ? &flags.batch
-                                   : key == "max-depth" ? &flags.maxDepth : nullptr;
-                if (!field) throw SceneError("--compare " + axis + ": expected a key among update, counting, direct, alpha, radius, batch, max-depth");
-                *field = value;
+                                   : key == "max-depth" ? &flags.maxDepth : key == "caustic-share" ? &flags.causticShare
+                                   : nullptr;
+                if (key == "no-skip") {
+                    // "none" is the baseline: everything skipped as by default.
+                    if (value != "none") flags.noSkip = {value};
+                } else if (!field) {
+                    throw SceneError("--compare " + axis + ": expected a key among update, counting, direct, alpha, radius, "
+                                     "batch, max-depth, caustic-share, no-skip");
+                } else {
+                    *field = value;
+                }
                 Configuration derived = c;
                 flags.apply(derived.settings);
                 derived.label += (derived.label.empty() ? "" : " ") + key + "=" + value;
@@ -281,7 +289,8 @@ void addBenchCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("--csv", options->csv, "write the table as CSV");
     sub->add_option("--plot", options->plot, "draw relMSE against seconds, log-log (PNG, gnuplot)");
     sub->add_option("--roi", options->roi, "x0,y0,x1,y1: also the error over this region")->delimiter(',')->expected(4);
-    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch); all combinations");
+    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch, max-depth, caustic-share, "
+                                                  "no-skip=none,NAME); all combinations");
     sub->add_option("--device", options->device, "OpenCL device");
     sub->callback([options, &run] { run = [options] { return runBench(*options); }; });
 }

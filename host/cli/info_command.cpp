@@ -5,6 +5,7 @@
 #include "cli/render_flags.h"
 #include "device/kernel_options.h"
 #include "render/renderer.h"
+#include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
 
 namespace ppmcl {
@@ -56,10 +57,19 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
                 line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
                 line(s.skips.zeroWeight, "HitPoints on black surfaces");
+                std::cout << "  " << (renderer.stats().hitPointsFacingAway > 0 ? "yes  " : "no   ")
+                          << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway
+                          << (s.skips.facingAway ? " not stored)\n" : ": --no-skip=facing-away)\n");
+                EmissionGuide guide = guideEmission(scene, s.skips, s.causticShare);
                 float wasted = 0;
-                for (const Light& l : guidedLights(scene, s.skips.guiding)) wasted += l.selectProbability * (1 - l.emissionSigns.w);
+                for (const Light& l : guide.lights) wasted += l.selectProbability * (1 - l.emissionSigns.w);
                 std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("
                           << int(100 * wasted + 0.5f) << "% of emission)\n";
+                line(guide.causticLights > 0, "uniform emission toward mirrors and glass: a share of photons is aimed at them");
+                for (const Light& l : guide.lights)
+                    if (l.coneCount > 0)
+                        std::cout << "       light " << (&l - guide.lights.data()) << ": " << l.coneCount << " cone(s), "
+                                  << int(100 * (1 - l.uniformProbability) + 0.5f) << "% of its photons\n";
                 return ExitOk;
             });
             return status;

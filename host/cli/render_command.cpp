@@ -34,7 +34,10 @@ void RenderFlags::add(CLI::App* command) {
     command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
     command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
     command->add_flag("--no-skip{all}", noSkip,
-                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding");
+                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
+                      "=caustic-guiding, =facing-away");
+    command->add_option("--caustic-share", causticShare,
+                        "share of a point light's photons aimed at mirrors and glass, in [0, 1) (caustic guiding)");
 }
 
 [[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
@@ -94,13 +97,20 @@ void RenderFlags::apply(RenderSettings& s) const {
     if (noDeposits) s.deposits = false;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
-        if (item == "all") k = Skips{false, false, false, false, false};
+        if (item == "all") k = Skips::none();
         else if (item == "guiding") k.guiding = false;
+        else if (item == "caustic-guiding") k.causticGuiding = false;
+        else if (item == "facing-away") k.facingAway = false;
         else if (item == "refit") k.refit = false;
         else if (item == "photon-pass") k.photonPass = false;
         else if (item == "zero-weight") k.zeroWeight = false;
         else if (item == "program-cache") k.programCache = false;
-        else fail("no-skip", item, "all, refit, photon-pass, zero-weight, program-cache or guiding");
+        else fail("no-skip", item, "all, refit, photon-pass, zero-weight, program-cache, guiding, caustic-guiding or facing-away");
+    }
+    if (!causticShare.empty()) {
+        double share = positiveNumber("caustic-share", causticShare);
+        if (!(share >= 0 && share < 1)) fail("caustic-share", causticShare, "a number in [0, 1)");
+        s.causticShare = share;
     }
     if (!update.empty()) {
         if (update != "photon" && update != "batch") fail("update", update, "photon or batch");

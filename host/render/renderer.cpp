@@ -7,6 +7,8 @@
 
 #include "device/kernel_launch.h"
 #include "device/kernel_options.h"
+#include "render/reachability.h"
+#include "scene/emission_guide.h"
 
 namespace ppmcl {
 namespace {
@@ -43,7 +45,9 @@ void Renderer::begin() {
     primitives_ = upload("primitives", bvh_.primitives);
     bvhNodes_ = upload("the scene BVH", bvh_.nodes);
     materials_ = upload("materials", scene_.materials);
-    lights_ = upload("lights", guidedLights(scene_, settings_.skips.guiding));
+    EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticShare);
+    lights_ = upload("lights", guide.lights);
+    emissionCones_ = upload("emission cones", guide.cones);
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
     radius2Table_ = upload("the radius table", schedule_.radius2);
@@ -91,6 +95,14 @@ void Renderer::eyePass() {
         return std::make_tuple(h.pixel, h.position.x, h.position.y, h.position.z, h.weight.x, h.weight.y, h.weight.z);
     };
     std::sort(hitPoints_.begin(), hitPoints_.end(), [&](const HitPoint& a, const HitPoint& b) { return key(a) < key(b); });
+    if (settings_.skips.facingAway) {
+        Reachability reachability(scene_, bvh_);
+        size_t before = hitPoints_.size();
+        hitPoints_.erase(std::remove_if(hitPoints_.begin(), hitPoints_.end(),
+                                        [&](const HitPoint& h) { return !reachability.canReceiveLight(h); }),
+                         hitPoints_.end());
+        stats_.hitPointsFacingAway = before - hitPoints_.size();
+    }
     stats_.hitPoints = hitPoints_.size();
 }
 
@@ -161,7 +173,7 @@ uint64_t Renderer::step(uint64_t photons) {
         photons = settings_.photons - photonsEmitted_;
     } else if (!hitPoints_.empty()) {
         setKernelArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
-                     hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
+                     emissionCones_, hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);

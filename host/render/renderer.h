@@ -24,6 +24,7 @@ struct RenderStats {
     double eyePassSeconds = 0;     // eye rays, HitPoint sort and kd-tree, direct light setup
     double photonPassSeconds = 0;  // photon batches, shrink, refit, direct samples
     uint64_t hitPoints = 0;
+    uint64_t hitPointsFacingAway = 0; // not stored: no light can reach their side (Skips::facingAway)
     uint64_t photonsEmitted = 0;
     uint64_t maxPhotonsAtHitPoint = 0;
     uint64_t photonsAccepted = 0; // sum over HitPoints of photons received
@@ -80,7 +81,7 @@ private:
     std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
     int directSamples_ = 0;
 
-    cl::Buffer primitives_, bvhNodes_, materials_, lights_, camera_;
+    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emissionCones_, camera_;
     cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, irradiance_, deviceTotals_;
 
     uint64_t photonsEmitted_ = 0;

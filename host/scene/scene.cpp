@@ -58,32 +58,20 @@ Camera makeCamera(const CameraSpec& spec) {
     return camera;
 }
 
-std::vector<Light> guidedLights(const Scene& scene, bool enabled) {
-    std::vector<Light> lights = scene.lights;
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
-    for (const Primitive& p : scene.primitives) {
-        glm::vec3 a(p.a.x, p.a.y, p.a.z);
-        auto grow = [&](glm::vec3 q) { lo = glm::min(lo, q); hi = glm::max(hi, q); };
-        if (p.type == PRIMITIVE_SPHERE) {
-            grow(a - glm::vec3(p.a.w));
-            grow(a + glm::vec3(p.a.w));
-        } else {
-            glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
-            grow(a); grow(a + e1); grow(a + e2); grow(a + e1 + e2);
-        }
+Bounds primitiveBounds(const Primitive& p) {
+    Bounds box;
+    glm::vec3 a(p.a.x, p.a.y, p.a.z);
+    if (p.type == PRIMITIVE_SPHERE) {
+        box.grow(a - glm::vec3(p.a.w));
+        box.grow(a + glm::vec3(p.a.w));
+    } else {
+        glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
+        box.grow(a);
+        box.grow(a + e1);
+        box.grow(a + e2);
+        if (p.type == PRIMITIVE_QUAD) box.grow(a + e1 + e2);
     }
-    for (Light& light : lights) {
-        float signs[3] = {0, 0, 0}, fraction = 1;
-        glm::vec3 c(light.position.x, light.position.y, light.position.z);
-        if (enabled && light.type == LIGHT_POINT)
-            for (int k = 0; k < 3; ++k) {
-                if (c[k] > hi[k]) signs[k] = -1;
-                if (c[k] < lo[k]) signs[k] = 1;
-                if (signs[k] != 0) fraction *= 0.5f;
-            }
-        light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
-    }
-    return lights;
+    return box;
 }
 
 void finalizeScene(Scene& scene) {
@@ -100,28 +88,21 @@ void finalizeScene(Scene& scene) {
         light.selectProbability = float(share);
         light.selectCdf = float(cumulative);
     }
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
-    auto grow = [&](glm::vec3 p) { lo = glm::min(lo, p); hi = glm::max(hi, p); };
-    for (const Primitive& p : scene.primitives) {
-        glm::vec3 a(p.a.x, p.a.y, p.a.z);
-        if (p.type == PRIMITIVE_SPHERE) {
-            grow(a - glm::vec3(p.a.w));
-            grow(a + glm::vec3(p.a.w));
-        } else {
-            glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
-            grow(a); grow(a + e1); grow(a + e2);
-            if (p.type == PRIMITIVE_QUAD) grow(a + e1 + e2);
-        }
-    }
+    Bounds bounds;
+    for (const Primitive& p : scene.primitives) bounds.grow(primitiveBounds(p));
     for (const Light& l : scene.lights) {
         glm::vec3 c(l.position.x, l.position.y, l.position.z);
         float r = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;
-        grow(c - glm::vec3(r));
-        grow(c + glm::vec3(r));
+        bounds.grow(c - glm::vec3(r));
+        bounds.grow(c + glm::vec3(r));
     }
-    scene.boundsLo = lo;
-    scene.boundsHi = hi;
-    for (Light& light : scene.lights) light.emissionSigns = float4{0, 0, 0, 1};
+    scene.boundsLo = bounds.lo;
+    scene.boundsHi = bounds.hi;
+    for (Light& light : scene.lights) {
+        light.emissionSigns = float4{0, 0, 0, 1};
+        light.uniformProbability = 1;
+        light.coneCount = 0;
+    }
 }
 
 } // namespace ppmcl

@@ -34,6 +34,10 @@ struct Skips {
     bool zeroWeight = true;     // no HitPoints whose weight is zero (black surfaces)
     bool programCache = true;   // reuse built kernel binaries from disk
     bool guiding = true;        // point lights emit only toward the box of all geometry
+    bool causticGuiding = true; // point lights send a share of photons toward mirrors and glass
+    bool facingAway = true;     // no HitPoints on sides that no light, direct or bounced, can reach
+
+    static Skips none() { return Skips{false, false, false, false, false, false, false}; }
 };
 
 struct RenderSettings {
@@ -51,6 +55,7 @@ struct RenderSettings {
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
+    double causticShare = 0.5;     // of a point light's photons, the part sent toward specular shapes
     Skips skips;
 };
 
@@ -59,6 +64,17 @@ struct CameraSpec {
     float fovY = 40;
     int width = 640, height = 480;
 };
+
+// An axis-aligned box; empty (lo > hi) until something grows it.
+struct Bounds {
+    glm::vec3 lo{INFINITY}, hi{-INFINITY};
+    void grow(glm::vec3 p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
+    void grow(const Bounds& b) { lo = glm::min(lo, b.lo); hi = glm::max(hi, b.hi); }
+    bool empty() const { return lo.x > hi.x; }
+};
+
+// The exact box of a sphere, quad or triangle.
+Bounds primitiveBounds(const Primitive& p);
 
 struct Scene {
     std::string path; // the file it came from, for messages
@@ -86,11 +102,7 @@ struct Scene {
 Camera makeCamera(const CameraSpec& spec);
 
 // Light selection probabilities in proportion to mean power over RGB; recomputes bounds;
-// no emission guiding (guidedLights adds it).
+// no emission guiding (host/scene/emission_guide.h adds it).
 void finalizeScene(Scene& scene);
-
-// The scene's lights with emission guiding: a point light outside the box of all geometry
-// along an axis emits only toward it (see Light::emissionSigns). `enabled` false: uniform.
-std::vector<Light> guidedLights(const Scene& scene, bool enabled);
 
 } // namespace ppmcl

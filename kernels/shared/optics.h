@@ -58,15 +58,22 @@ INLINE float3 sampleUniformSphere(float u1, float u2) {
     return MAKE_FLOAT3(r * cos(phi), r * sin(phi), z);
 }
 
-/* Uniform direction in the cone of half-angle acos(cosMax) around axis; pdf 1/(2 pi (1-cosMax)). */
-INLINE float3 sampleCone(float3 axis, float cosMax, float u1, float u2) {
-    float cosTheta = 1.0f - u1 * (1.0f - cosMax);
-    float sinTheta = sqrt(fmax(0.0f, 1.0f - cosTheta * cosTheta));
+/* 1 - cos(half-angle) of the cone that a sphere subtends, from sin^2 = (radius / distance)^2,
+ * without the cancellation of 1 - sqrt(1 - sin^2): a far sphere light or shape subtends a cone
+ * whose 1 - cos is under float's epsilon relative to 1. */
+INLINE float coneOneMinusCos(float sinMax2) { return sinMax2 / (1.0f + sqrt(fmax(0.0f, 1.0f - sinMax2))); }
+
+/* Uniform direction in the cone around axis with 1 - cos(half-angle) = oneMinusCosMax;
+ * pdf 1 / (2 pi oneMinusCosMax). sin theta comes from 1 - cos theta, not from cos theta, so
+ * narrow cones keep their shape. */
+INLINE float3 sampleCone(float3 axis, float oneMinusCosMax, float u1, float u2) {
+    float oneMinusCos = u1 * oneMinusCosMax;
+    float sinTheta = sqrt(fmax(0.0f, oneMinusCos * (2.0f - oneMinusCos)));
     float phi = 2.0f * PI_F * u2;
     float3 tangent, bitangent;
     orthonormalBasis(axis, &tangent, &bitangent);
     return normalize(tangent * (sinTheta * cos(phi)) + bitangent * (sinTheta * sin(phi)) +
-                     axis * cosTheta);
+                     axis * (1.0f - oneMinusCos));
 }
 
 /* PCG32 (O'Neill 2014) seeded by a SplitMix64 hash of (seed, stream), so photon i of a render

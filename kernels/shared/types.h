@@ -1,6 +1,6 @@
 /* The data that crosses between host and device: one definition, used by both.
  * Every struct is a multiple of 16 bytes and holds float4 before scalars, so OpenCL C and
- * C++ lay it out identically (checked by static_asserts in host/device/layout_check.cpp). */
+ * C++ lay it out identically (checked on the device by tests/test_kernels.cpp, StructLayout). */
 #ifndef PPMCL_TYPES_H
 #define PPMCL_TYPES_H
 
@@ -47,8 +47,26 @@ typedef struct {
     int type;
     float selectCdf; /* lights are chosen for emission in proportion to power */
     float selectProbability;
-    int unused;
+    /* Caustic guiding (point lights): the light's photons are drawn from the guided uniform
+     * directions with probability uniformProbability, else from its cones
+     * [firstCone, firstCone + coneCount) of the EmissionCone array. coneCount 0: no cones. */
+    float uniformProbability;
+    int firstCone;
+    int coneCount;
+    int unused0, unused1;
 } Light;
+
+/* A cone of directions from a point light around the bounding sphere of a specular shape,
+ * where caustic photons start (Jensen's projection map, as cones). Every photon's flux is
+ * divided by the density of all the light's strategies together (one-sample MIS with the
+ * balance heuristic), so any choice of cones and probabilities leaves the image unbiased. */
+typedef struct {
+    float4 axis;           /* unit vector from the light to the sphere's centre */
+    float oneMinusCosMax;  /* 1 - cos(half-angle), computed in double: small cones need it */
+    float cosMax;
+    float selectCdf;       /* cumulative over the light's strategies, uniform first */
+    float density;         /* selection probability / solid angle (2 pi oneMinusCosMax) */
+} EmissionCone;
 
 /* Scene BVH, depth-first: an inner node's left child follows it, `next` is the right child;
  * a leaf (count > 0) holds primitives [next, next + count) of the reordered array. */

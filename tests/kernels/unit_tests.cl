@@ -4,6 +4,7 @@
 #include "shared/optics.h"
 #include "shared/kdtree.h"
 #include "hitpoint_update.h"
+#include "emission.h"
 #include "batch.cl"
 
 __kernel void intersectEach(__global const Primitive* primitives, __global const float4* origins,
@@ -83,4 +84,31 @@ __kernel void firstRandom(__global const ulong* streams, __global uint* out, ulo
     if (i >= count) return;
     Rng rng = rngCreate(seed, streams[i]);
     out[i] = rngNextUint(&rng);
+}
+
+/* Photon i's emission from the lights; flux.w = 0. */
+__kernel void emitEach(__global const Light* lights, int lightCount, __global const EmissionCone* cones,
+                       __global float4* origins, __global float4* directions, __global float4* fluxes,
+                       ulong seed, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    Rng rng = rngCreate(seed, (ulong)i);
+    float3 origin, direction, flux;
+    emitPhoton(lights, lightCount, cones, 0.0f, &rng, &origin, &direction, &flux);
+    origins[i] = (float4)(origin, 0.0f);
+    directions[i] = (float4)(direction, 0.0f);
+    fluxes[i] = (float4)(flux, 0.0f);
+}
+
+/* sizeof each struct that crosses to the device, to compare with the host's. */
+__kernel void structSizes(__global int* sizes) {
+    sizes[0] = sizeof(Primitive);
+    sizes[1] = sizeof(Material);
+    sizes[2] = sizeof(Light);
+    sizes[3] = sizeof(EmissionCone);
+    sizes[4] = sizeof(BvhNode);
+    sizes[5] = sizeof(KdNode);
+    sizes[6] = sizeof(HitPoint);
+    sizes[7] = sizeof(HitPointState);
+    sizes[8] = sizeof(Camera);
 }

@@ -1,0 +1,101 @@
+#include "scene/emission_guide.h"
+
+#include <cmath>
+
+namespace ppmcl {
+namespace {
+
+struct Sphere {
+    glm::dvec3 centre;
+    double radius;
+};
+
+// Bounding spheres of the shapes whose surfaces turn photons into caustic photons.
+std::vector<Sphere> specularSpheres(const Scene& scene) {
+    std::vector<Sphere> spheres;
+    Bounds all;
+    for (const Primitive& p : scene.primitives) {
+        if (scene.materials[p.material].type == MATERIAL_DIFFUSE) continue;
+        Bounds box = primitiveBounds(p);
+        all.grow(box);
+        if (p.type == PRIMITIVE_SPHERE) spheres.push_back({glm::dvec3(p.a.x, p.a.y, p.a.z), p.a.w});
+        else spheres.push_back({glm::dvec3(box.lo + box.hi) * 0.5, glm::length(glm::dvec3(box.hi - box.lo)) * 0.5});
+    }
+    if (spheres.size() > size_t(kMaxConesPerLight))
+        spheres = {{glm::dvec3(all.lo + all.hi) * 0.5, glm::length(glm::dvec3(all.hi - all.lo)) * 0.5}};
+    return spheres;
+}
+
+// Per axis: -1 or +1 where the light lies outside the geometry's slab (directions must point
+// back into it), else 0; returns the fraction of the sphere of directions left.
+float halfSpaceSigns(const Light& light, const Bounds& geometry, float signs[3]) {
+    float fraction = 1;
+    float c[3] = {light.position.x, light.position.y, light.position.z};
+    for (int k = 0; k < 3; ++k) {
+        signs[k] = c[k] > geometry.hi[k] ? -1.0f : c[k] < geometry.lo[k] ? 1.0f : 0.0f;
+        if (signs[k] != 0) fraction *= 0.5f;
+    }
+    return fraction;
+}
+
+} // namespace
+
+EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticShare) {
+    EmissionGuide guide;
+    guide.lights = scene.lights;
+    Bounds geometry;
+    for (const Primitive& p : scene.primitives) geometry.grow(primitiveBounds(p));
+    std::vector<Sphere> specular = skips.causticGuiding ? specularSpheres(scene) : std::vector<Sphere>{};
+    for (Light& light : guide.lights) {
+        float signs[3] = {0, 0, 0}, fraction = 1;
+        if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty()) fraction = halfSpaceSigns(light, geometry, signs);
+        light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
+        light.uniformProbability = 1;
+        light.firstCone = int(guide.cones.size());
+        light.coneCount = 0;
+        if (light.type != LIGHT_POINT || specular.empty() || !(causticShare > 0 && causticShare < 1)) continue;
+
+        glm::dvec3 position(light.position.x, light.position.y, light.position.z);
+        std::vector<EmissionCone> cones;
+        double totalSolidAngle = 0;
+        bool inside = false;
+        for (const Sphere& s : specular) {
+            glm::dvec3 toCentre = s.centre - position;
+            double distance = glm::length(toCentre);
+            if (distance <= s.radius * (1 + 1e-6)) { inside = true; break; }
+            double sin2 = (s.radius / distance) * (s.radius / distance);
+            double oneMinusCos = sin2 / (1 + std::sqrt(1 - sin2));
+            EmissionCone cone{};
+            glm::dvec3 axis = toCentre / distance;
+            cone.axis = float4{float(axis.x), float(axis.y), float(axis.z), 0};
+            cone.oneMinusCosMax = float(oneMinusCos);
+            cone.cosMax = float(1 - oneMinusCos);
+            cone.density = float(2 * M_PI * oneMinusCos); // solid angle, for now
+            totalSolidAngle += 2 * M_PI * oneMinusCos;
+            cones.push_back(cone);
+        }
+        // A light inside a specular shape's bounds, or cones covering half of what the light
+        // sees anyway, would gain nothing: the uniform directions already find the shapes.
+        // Below that bound every cone direction gets at least (1 + share) times the photons
+        // of uniform emission.
+        double allowedSolidAngle = 4 * M_PI * fraction;
+        if (inside || totalSolidAngle >= 0.5 * allowedSolidAngle) continue;
+        // Cones share the caustic photons in proportion to their solid angle, so the density
+        // inside every cone is the same.
+        double cumulative = 1 - causticShare;
+        for (EmissionCone& cone : cones) {
+            double probability = causticShare * cone.density / totalSolidAngle;
+            cumulative += probability;
+            cone.selectCdf = float(cumulative);
+            cone.density = float(probability / (2 * M_PI * double(cone.oneMinusCosMax)));
+        }
+        light.uniformProbability = float(1 - causticShare);
+        light.coneCount = int(cones.size());
+        guide.cones.insert(guide.cones.end(), cones.begin(), cones.end());
+        guide.causticLights += 1;
+    }
+    if (guide.cones.empty()) guide.cones.push_back(EmissionCone{});
+    return guide;
+}
+
+} // namespace ppmcl

@@ -1,0 +1,26 @@
+// Emission guided by the scene: photons leave point lights only where they can count.
+//  - guiding: a light outside the box of all geometry along an axis emits only toward it;
+//  - caustic guiding: a share of each point light's photons goes into cones around the
+//    bounding spheres of mirror and glass shapes (Jensen's projection maps), where caustics
+//    start. Every photon is weighted by the density of all strategies (EmissionCone), so the
+//    image stays unbiased whatever the share.
+// Sphere lights emit uniformly: their photons start all over the light's surface.
+#pragma once
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace ppmcl {
+
+struct EmissionGuide {
+    std::vector<Light> lights;
+    std::vector<EmissionCone> cones; // [light.firstCone, + coneCount) belong to each light
+    int causticLights = 0;           // point lights that got cones
+};
+
+// Cones past this count per light are merged into one around all specular shapes.
+constexpr int kMaxConesPerLight = 16;
+
+EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticShare);
+
+} // namespace ppmcl
