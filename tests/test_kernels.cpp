@@ -331,7 +331,7 @@ TEST(Kernels, StructLayoutsAgreeWithTheHost) {
 // half-space that reaches no geometry is left empty (its flux would have reached nothing).
 TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
     Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
-    EmissionGuide guide = guideEmission(scene, Skips{}, 0.5);
+    EmissionGuide guide = guideEmission(scene, Skips{}, 100); // cones 100x as dense as elsewhere
     ASSERT_EQ(guide.causticLights, 1);
     ASSERT_EQ(guide.lights[0].coneCount, 1);
     ASSERT_EQ(guide.lights[0].emissionSigns.y, -1.0f);
@@ -368,8 +368,9 @@ TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
             EXPECT_NEAR(mean / expected, 1.0, 0.01) << region.name;
         }
     }
-    // The cone gets far more photons than its solid angle: that is the point.
+    // Photons per steradian in the cone are 100 times those elsewhere: that is the point.
     int inCone = 0;
     for (int i = 0; i < n; ++i) inCone += regions[0].contains(d3(d[i]));
-    EXPECT_GT(inCone, n * 0.45);
+    double f = regions[0].solidAngle / (2 * M_PI), share = 99 * f / (1 + 99 * f);
+    EXPECT_NEAR(inCone / double(n), share + (1 - share) * f, 0.005);
 }

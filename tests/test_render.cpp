@@ -203,7 +203,7 @@ TEST(Skips, SecondBuildComesFromTheProgramCache) {
 
 TEST(Skips, EmissionGuidingKeepsTheImage) {
     Scene scene = smallSphere();
-    std::vector<Light> guided = guideEmission(scene, Skips{}, 0.5).lights;
+    std::vector<Light> guided = guideEmission(scene, Skips{}, 4).lights;
     ASSERT_EQ(guided.size(), 1u);
     // The light is above everything (y 6 > 2) but inside the floor's x and z range.
     EXPECT_EQ(guided[0].emissionSigns.y, -1.0f);
@@ -220,7 +220,7 @@ TEST(Skips, EmissionGuidingKeepsTheImage) {
       "materials": {"wall": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
       "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 2, "material": "wall"}],
       "lights": [{"type": "point", "position": [0, 0, 0], "intensity": [10, 10, 10]}]})", "enclosed.json");
-    Light uniform = guideEmission(enclosed, Skips{}, 0.5).lights[0];
+    Light uniform = guideEmission(enclosed, Skips{}, 4).lights[0];
     EXPECT_EQ(uniform.emissionSigns.w, 1.0f);
     EXPECT_EQ(uniform.emissionSigns.x, 0.0f);
 }
@@ -230,7 +230,7 @@ TEST(Skips, EmissionGuidingKeepsTheImage) {
 // beside the light inside a closed diffuse sphere, seen from inside).
 TEST(Skips, CausticGuidingKeepsTheImage) {
     Scene sphere = smallSphere();
-    ASSERT_EQ(guideEmission(sphere, Skips{}, 0.5).causticLights, 1);
+    ASSERT_EQ(guideEmission(sphere, Skips{}, 4).causticLights, 1);
     RenderSettings on = sphere.render, off = sphere.render;
     off.skips.causticGuiding = false;
     Image guided = render(sphere, on), uniform = render(sphere, off);
@@ -251,7 +251,7 @@ TEST(Skips, CausticGuidingKeepsTheImage) {
                  {"type": "sphere", "center": [0.8, -1.2, 0], "radius": 0.6, "material": "glass"}],
       "lights": [{"type": "point", "position": [0, 1.5, 0], "intensity": [10, 10, 10]}],
       "render": {"photons": 4000000, "batch": 1000000, "initial_radius": 0.15}})", "room.json");
-    EmissionGuide guide = guideEmission(room, Skips{}, 0.5);
+    EmissionGuide guide = guideEmission(room, Skips{}, 4);
     ASSERT_EQ(guide.causticLights, 1);
     EXPECT_EQ(guide.lights[0].emissionSigns.w, 1.0f) << "geometry all around: no half-space to skip";
     on = off = room.render;

@@ -23,6 +23,7 @@ struct BenchOptions {
     std::vector<int> roi;
     std::vector<std::string> compare;
     int repeat = 1;
+    double target = 0; // > 0: measure the time to this relMSE instead of the error at budgets
     RenderFlags flags;
 };
 
@@ -61,14 +62,14 @@ std::vector<Configuration> configurations(const RenderSettings& base, const std:
                 std::string* field = key == "update" ? &flags.update : key == "counting" ? &flags.counting
                                    : key == "direct" ? &flags.direct : key == "alpha" ? &flags.alpha
                                    : key == "radius" ? &flags.radius : key == "batch" ? &flags.batch
-                                   : key == "max-depth" ? &flags.maxDepth : key == "caustic-share" ? &flags.causticShare
+                                   : key == "max-depth" ? &flags.maxDepth : key == "caustic-boost" ? &flags.causticBoost
                                    : nullptr;
                 if (key == "no-skip") {
                     // "none" is the baseline: everything skipped as by default.
                     if (value != "none") flags.noSkip = {value};
                 } else if (!field) {
                     throw SceneError("--compare " + axis + ": expected a key among update, counting, direct, alpha, radius, "
-                                     "batch, max-depth, caustic-share, no-skip");
+                                     "batch, max-depth, caustic-boost, no-skip");
                 } else {
                     *field = value;
                 }
@@ -82,6 +83,21 @@ std::vector<Configuration> configurations(const RenderSettings& base, const std:
     if (result.size() == 1 && result[0].label.empty()) result[0].label = "default";
     return result;
 }
+
+// When one render first met the target: at a checkpoint, so late by at most kCheckpointGrowth
+// of its photons or batch/16 photons, whichever is more.
+struct Reached {
+    bool reached = false;
+    uint64_t photons = 0;
+    double seconds = 0;
+};
+constexpr double kCheckpointGrowth = 0.125;
+
+struct TargetRow {
+    std::string label;
+    std::vector<Reached> image, region; // one per repeat
+    std::vector<double> photonsPerSecond;
+};
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -124,6 +140,89 @@ void writePlot(const std::vector<Row>& rows, const std::vector<Configuration>& c
         throw std::runtime_error(path + ": gnuplot failed to draw the plot");
 }
 
+// Renders each repeat until the image (and the region, with --roi) reaches the target
+// relMSE, with a snapshot at every checkpoint (each kCheckpointGrowth more photons), or until
+// the cap (seconds or photons). Time excludes the snapshots, as elsewhere in bench.
+TargetRow timeToTarget(const Configuration& config, const Scene& scene, const Image& reference, const BenchOptions& o,
+                       const Region& region, double capSeconds, uint64_t capPhotons, OpenClContext& opencl) {
+    TargetRow row{config.label, {}, {}, {}};
+    for (int r = 0; r < o.repeat; ++r) {
+        RenderSettings settings = config.settings;
+        settings.seed += uint64_t(r);
+        settings.photons = capPhotons ? capPhotons : uint64_t(1) << 50;
+        Renderer renderer(scene, settings, opencl);
+        renderer.begin();
+        Reached image, inRegion;
+        inRegion.reached = o.roi.empty();
+        while (!(image.reached && inRegion.reached) && !renderer.finished() &&
+               !(capSeconds > 0 && renderer.elapsedSeconds() >= capSeconds)) {
+            uint64_t emitted = renderer.photonsEmitted();
+            renderer.step(std::clamp<uint64_t>(uint64_t(double(emitted) * kCheckpointGrowth), std::max<uint64_t>(1, settings.batch / 16),
+                                               settings.batch));
+            Image snapshot = renderer.snapshot();
+            auto check = [&](Reached& reached, const Region& where) {
+                if (!reached.reached && compareImages(snapshot, reference, where).relMse <= o.target)
+                    reached = {true, renderer.photonsEmitted(), renderer.elapsedSeconds()};
+            };
+            check(image, Region{});
+            if (!o.roi.empty()) check(inRegion, region);
+        }
+        RenderStats stats = renderer.stats();
+        row.image.push_back(image);
+        row.region.push_back(o.roi.empty() ? Reached{} : inRegion);
+        row.photonsPerSecond.push_back(stats.photonsPerSecond());
+    }
+    return row;
+}
+
+int printTargetRows(const std::vector<TargetRow>& rows, const BenchOptions& o) {
+    std::printf("time to relMSE %g (medians of %d repeat(s); eye + photon pass at the first checkpoint, late by at most "
+                "%.1f %% or batch/16 photons)\n", o.target, o.repeat, 100 * kCheckpointGrowth);
+    std::printf("%-40s %11s %12s %9s", "configuration", "photons/s", "image_photons", "image_s");
+    if (!o.roi.empty()) std::printf(" %12s %9s", "roi_photons", "roi_s");
+    std::printf("\n");
+    std::ostringstream csv;
+    csv << "configuration,target,photons_per_second,image_photons,image_seconds,roi_photons,roi_seconds\n";
+    auto summary = [](const std::vector<Reached>& runs, double& photons, double& seconds) {
+        std::vector<double> p, t;
+        for (const Reached& r : runs) {
+            if (!r.reached) return false;
+            p.push_back(double(r.photons));
+            t.push_back(r.seconds);
+        }
+        photons = median(p);
+        seconds = median(t);
+        return true;
+    };
+    for (const TargetRow& r : rows) {
+        double rate = median(r.photonsPerSecond), imagePhotons = 0, imageSeconds = 0, roiPhotons = 0, roiSeconds = 0;
+        bool image = summary(r.image, imagePhotons, imageSeconds), roi = !o.roi.empty() && summary(r.region, roiPhotons, roiSeconds);
+        std::printf("%-40s %11.0f", r.label.c_str(), rate);
+        if (image) std::printf(" %12s %9.3f", formatCount(imagePhotons).c_str(), imageSeconds);
+        else std::printf(" %22s", "not reached");
+        if (!o.roi.empty()) {
+            if (roi) std::printf(" %12s %9.3f", formatCount(roiPhotons).c_str(), roiSeconds);
+            else std::printf(" %22s", "not reached");
+        }
+        std::printf("\n");
+        csv << "\"" << r.label << "\"," << o.target << "," << rate << ",";
+        csv << (image ? std::to_string(uint64_t(imagePhotons)) + "," + std::to_string(imageSeconds) : std::string(","));
+        csv << ",";
+        csv << (roi ? std::to_string(uint64_t(roiPhotons)) + "," + std::to_string(roiSeconds) : std::string(","));
+        csv << "\n";
+    }
+    if (!o.csv.empty()) {
+        try {
+            std::ofstream(o.csv + ".partial") << csv.str();
+            std::filesystem::rename(o.csv + ".partial", o.csv);
+        } catch (const std::exception& e) {
+            std::cerr << "ppmcl: " << e.what() << "\n";
+            return 1;
+        }
+    }
+    return ExitOk;
+}
+
 int runBench(const BenchOptions& o) {
     Scene scene;
     Image reference;
@@ -136,7 +235,9 @@ int runBench(const BenchOptions& o) {
         o.flags.apply(scene.render);
         configs = configurations(scene.render, o.compare);
         if (!o.photons.empty() && byTime) throw SceneError("--photons and --time: give one budget list, not both");
-        for (const std::string& b : split(byTime ? o.time : (o.photons.empty() ? "1M,2M,4M" : o.photons), ',')) {
+        if (!(o.target >= 0)) throw SceneError("--target: expected a relMSE > 0");
+        std::string defaultBudgets = o.target > 0 ? "1G" : "1M,2M,4M";
+        for (const std::string& b : split(byTime ? o.time : (o.photons.empty() ? defaultBudgets : o.photons), ',')) {
             auto value = byTime ? parseDuration(b) : (parseCount(b) ? std::optional<double>(double(*parseCount(b))) : std::nullopt);
             if (!value || *value <= 0) throw SceneError(std::string(byTime ? "--time " : "--photons ") + b + ": expected a positive budget");
             budgets.push_back(*value);
@@ -158,6 +259,7 @@ int runBench(const BenchOptions& o) {
                 region.x0 > region.x1 || region.y0 > region.y1)
                 throw SceneError("--roi: expected x0,y0,x1,y1 inside the image with x0 <= x1, y0 <= y1");
         }
+        if (!o.plot.empty() && o.target > 0) throw SceneError("--plot draws the error at budgets: not with --target");
         if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
             throw SceneError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
         if (!o.csv.empty()) checkOutputDirectory(o.csv);
@@ -171,6 +273,7 @@ int runBench(const BenchOptions& o) {
     }
 
     std::vector<Row> rows;
+    std::vector<TargetRow> targetRows;
     int status = withOpenCl([&]() -> int {
         OpenClContext opencl(o.device);
         std::printf("# %s on %s; %s; snapshots of one progressive render per repeat, %d repeat(s)\n", o.scenePath.c_str(),
@@ -185,6 +288,11 @@ int runBench(const BenchOptions& o) {
                 Renderer renderer(scene, warm, opencl);
                 renderer.begin();
                 while (!renderer.finished()) renderer.step(warm.batch);
+            }
+            if (o.target > 0) {
+                targetRows.push_back(timeToTarget(config, scene, reference, o, region, byTime ? budgets.back() : 0,
+                                                  byTime ? 0 : uint64_t(budgets.back()), opencl));
+                continue;
             }
             for (int r = 0; r < o.repeat; ++r) {
                 RenderSettings settings = config.settings;
@@ -228,6 +336,7 @@ int runBench(const BenchOptions& o) {
         return ExitOk;
     });
     if (status != ExitOk) return status;
+    if (o.target > 0) return printTargetRows(targetRows, o);
 
     std::printf("%-36s %10s %11s %8s %8s %8s %11s %10s %11s", "configuration", "budget", "photons", "eye_s", "photon_s",
                 "total_s", "photons/s", "RMSE", "relMSE");
@@ -286,10 +395,13 @@ void addBenchCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("--photons", options->photons, "photon budgets, e.g. 1M,2M,4M (default)");
     sub->add_option("--time", options->time, "time budgets instead, e.g. 1s,2s,4s");
     sub->add_option("--repeat", options->repeat, "renders per configuration (times: median; errors: mean)");
+    sub->add_option("--target", options->target,
+                    "report the time to this relMSE (image, and --roi) instead; --photons or --time is then the cap "
+                    "(default 1G photons)");
     sub->add_option("--csv", options->csv, "write the table as CSV");
     sub->add_option("--plot", options->plot, "draw relMSE against seconds, log-log (PNG, gnuplot)");
     sub->add_option("--roi", options->roi, "x0,y0,x1,y1: also the error over this region")->delimiter(',')->expected(4);
-    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch, max-depth, caustic-share, "
+    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch, max-depth, caustic-boost, "
                                                   "no-skip=none,NAME); all combinations");
     sub->add_option("--device", options->device, "OpenCL device");
     sub->callback([options, &run] { run = [options] { return runBench(*options); }; });

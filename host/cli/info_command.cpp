@@ -60,7 +60,7 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 std::cout << "  " << (renderer.stats().hitPointsFacingAway > 0 ? "yes  " : "no   ")
                           << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway
                           << (s.skips.facingAway ? " not stored)\n" : ": --no-skip=facing-away)\n");
-                EmissionGuide guide = guideEmission(scene, s.skips, s.causticShare);
+                EmissionGuide guide = guideEmission(scene, s.skips, s.causticBoost);
                 float wasted = 0;
                 for (const Light& l : guide.lights) wasted += l.selectProbability * (1 - l.emissionSigns.w);
                 std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("

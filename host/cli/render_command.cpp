@@ -36,8 +36,8 @@ void RenderFlags::add(CLI::App* command) {
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");
-    command->add_option("--caustic-share", causticShare,
-                        "share of a point light's photons aimed at mirrors and glass, in [0, 1) (caustic guiding)");
+    command->add_option("--caustic-boost", causticBoost,
+                        "caustic guiding: photons per steradian toward mirrors and glass over elsewhere, >= 1 (1: none)");
 }
 
 [[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
@@ -107,10 +107,10 @@ void RenderFlags::apply(RenderSettings& s) const {
         else if (item == "program-cache") k.programCache = false;
         else fail("no-skip", item, "all, refit, photon-pass, zero-weight, program-cache, guiding, caustic-guiding or facing-away");
     }
-    if (!causticShare.empty()) {
-        double share = positiveNumber("caustic-share", causticShare);
-        if (!(share >= 0 && share < 1)) fail("caustic-share", causticShare, "a number in [0, 1)");
-        s.causticShare = share;
+    if (!causticBoost.empty()) {
+        double boost = positiveNumber("caustic-boost", causticBoost);
+        if (!(boost >= 1 && boost <= 1e6)) fail("caustic-boost", causticBoost, "a number in [1, 1e6]");
+        s.causticBoost = boost;
     }
     if (!update.empty()) {
         if (update != "photon" && update != "batch") fail("update", update, "photon or batch");

@@ -9,7 +9,7 @@
 namespace ppmcl {
 
 struct RenderFlags {
-    std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup, causticShare;
+    std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup, causticBoost;
     bool noDeposits = false;
     std::vector<std::string> noSkip; // "all" or item names
 

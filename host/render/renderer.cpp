@@ -45,7 +45,7 @@ void Renderer::begin() {
     primitives_ = upload("primitives", bvh_.primitives);
     bvhNodes_ = upload("the scene BVH", bvh_.nodes);
     materials_ = upload("materials", scene_.materials);
-    EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticShare);
+    EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
     emissionCones_ = upload("emission cones", guide.cones);
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});

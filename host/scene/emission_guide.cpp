@@ -40,7 +40,7 @@ float halfSpaceSigns(const Light& light, const Bounds& geometry, float signs[3])
 
 } // namespace
 
-EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticShare) {
+EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticBoost) {
     EmissionGuide guide;
     guide.lights = scene.lights;
     Bounds geometry;
@@ -53,7 +53,7 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         light.uniformProbability = 1;
         light.firstCone = int(guide.cones.size());
         light.coneCount = 0;
-        if (light.type != LIGHT_POINT || specular.empty() || !(causticShare > 0 && causticShare < 1)) continue;
+        if (light.type != LIGHT_POINT || specular.empty() || !(causticBoost > 1)) continue;
 
         glm::dvec3 position(light.position.x, light.position.y, light.position.z);
         std::vector<EmissionCone> cones;
@@ -76,12 +76,14 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         }
         // A light inside a specular shape's bounds, or cones covering half of what the light
         // sees anyway, would gain nothing: the uniform directions already find the shapes.
-        // Below that bound every cone direction gets at least (1 + share) times the photons
-        // of uniform emission.
-        double allowedSolidAngle = 4 * M_PI * fraction;
-        if (inside || totalSolidAngle >= 0.5 * allowedSolidAngle) continue;
-        // Cones share the caustic photons in proportion to their solid angle, so the density
-        // inside every cone is the same.
+        double allowedSolidAngle = 4 * M_PI * fraction, coneFraction = totalSolidAngle / allowedSolidAngle;
+        if (inside || coneFraction >= 0.5) continue;
+        // The share s of photons sent into the cones makes their density causticBoost (K)
+        // times that of the other directions: s / (1 - s) = (K - 1) f, f the cones' part of the
+        // solid angle. So the extra work is bounded, (K - 1) f of the photons, however small or
+        // large the shapes look from the light. Cones share in proportion to solid angle, so
+        // every cone gets the same density.
+        double causticShare = (causticBoost - 1) * coneFraction / (1 + (causticBoost - 1) * coneFraction);
         double cumulative = 1 - causticShare;
         for (EmissionCone& cone : cones) {
             double probability = causticShare * cone.density / totalSolidAngle;

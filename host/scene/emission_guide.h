@@ -21,6 +21,8 @@ struct EmissionGuide {
 // Cones past this count per light are merged into one around all specular shapes.
 constexpr int kMaxConesPerLight = 16;
 
-EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticShare);
+// causticBoost: photons per steradian toward specular shapes over those elsewhere (> 1; 1 or
+// less: no cones).
+EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticBoost);
 
 } // namespace ppmcl

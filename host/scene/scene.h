@@ -55,7 +55,7 @@ struct RenderSettings {
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
-    double causticShare = 0.5;     // of a point light's photons, the part sent toward specular shapes
+    double causticBoost = 4;       // photon density toward mirrors and glass over elsewhere (caustic guiding)
     Skips skips;
 };
 
