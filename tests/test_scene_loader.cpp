@@ -61,6 +61,16 @@ TEST(SceneLoader, ProjectScenesLoad) {
         EXPECT_EQ(scene.render.photons, 10'000'000u) << name;
         EXPECT_DOUBLE_EQ(scene.render.initialRadius, 0.5) << name;
     }
+    // room is the benchmark where the emission skips cannot apply: no specular surface, and
+    // the light inside the geometry's box.
+    Scene room = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/room.json");
+    EXPECT_FALSE(room.hasMaterial(MATERIAL_MIRROR) || room.hasMaterial(MATERIAL_GLASS));
+    Bounds geometry;
+    for (const Primitive& p : room.primitives) geometry.grow(primitiveBounds(p));
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_GT((&room.lights[0].position.x)[k], geometry.lo[k]);
+        EXPECT_LT((&room.lights[0].position.x)[k], geometry.hi[k]);
+    }
 }
 
 TEST(SceneLoader, EveryBadInputNamesItsField) {

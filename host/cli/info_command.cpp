@@ -1,4 +1,5 @@
 // `ppmcl info`: what a scene contains, the kernel options it gets, and its HitPoint count.
+#include <algorithm>
 #include <iostream>
 
 #include "cli/commands.h"
@@ -56,7 +57,11 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 line(s.skips.refit, "kd-tree subtrees whose current radii cannot reach a photon (refit between batches)");
                 line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
                 line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
-                line(s.skips.zeroWeight, "HitPoints on black surfaces");
+                bool black = std::any_of(scene.primitives.begin(), scene.primitives.end(), [&](const Primitive& p) {
+                    const Material& m = scene.materials[p.material];
+                    return m.type == MATERIAL_DIFFUSE && m.color.x == 0 && m.color.y == 0 && m.color.z == 0;
+                });
+                line(s.skips.zeroWeight && black, "HitPoints on black surfaces");
                 std::cout << "  " << (renderer.stats().hitPointsFacingAway > 0 ? "yes  " : "no   ")
                           << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway
                           << (s.skips.facingAway ? " not stored)\n" : ": --no-skip=facing-away)\n");
@@ -65,11 +70,12 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 for (const Light& l : guide.lights) wasted += l.selectProbability * (1 - l.emissionSigns.w);
                 std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("
                           << int(100 * wasted + 0.5f) << "% of emission)\n";
-                line(guide.causticLights > 0, "uniform emission toward mirrors and glass: a share of photons is aimed at them");
+                line(guide.causticLights > 0, "uniform emission: point lights aim extra photons at mirrors and glass (caustic guiding)");
                 for (const Light& l : guide.lights)
                     if (l.coneCount > 0)
                         std::cout << "       light " << (&l - guide.lights.data()) << ": " << l.coneCount << " cone(s), "
-                                  << int(100 * (1 - l.uniformProbability) + 0.5f) << "% of its photons\n";
+                                  << 100 * (1 - l.uniformProbability) << "% of its photons, " << s.causticBoost
+                                  << "x as dense as elsewhere\n";
                 return ExitOk;
             });
             return status;
