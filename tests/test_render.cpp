@@ -158,6 +158,10 @@ TEST(Skips, PhotonPassIsSkippedWhereNothingCanBounceLight) {
     Scene floor = floorScene(); // one plane under a point light: no indirect light exists
     ASSERT_FALSE(floor.canInterreflect());
     EXPECT_TRUE(smallSphere().canInterreflect());
+    Scene ball = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/lit-ball.json");
+    EXPECT_FALSE(ball.canInterreflect()) << "a lone sphere lit from outside";
+    ball.lights[0].position = float4{0, 0.5f, 0, 0};
+    EXPECT_TRUE(ball.canInterreflect()) << "lit from inside, the sphere lights itself";
     RenderSettings skipping = floor.render, tracing = floor.render;
     skipping.direct = tracing.direct = DirectLight::Rays;
     skipping.photons = tracing.photons = 1'000'000;

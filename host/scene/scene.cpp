@@ -26,8 +26,19 @@ int Scene::triangleCount() const {
 }
 
 bool Scene::canInterreflect() const {
-    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_GLASS) || hasPrimitive(PRIMITIVE_SPHERE)) return true;
+    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_GLASS)) return true;
     if (primitives.empty()) return false;
+    if (hasPrimitive(PRIMITIVE_SPHERE)) {
+        // A lone sphere lit from outside is convex to every photon: its outside cannot see
+        // itself. Lit from inside, its inside lights itself.
+        if (primitives.size() > 1) return true;
+        glm::dvec3 centre(primitives[0].a.x, primitives[0].a.y, primitives[0].a.z);
+        double radius = primitives[0].a.w;
+        return std::any_of(lights.begin(), lights.end(), [&](const Light& l) {
+            double reach = l.type == LIGHT_SPHERE ? l.position.w : 0.0;
+            return glm::length(glm::dvec3(l.position.x, l.position.y, l.position.z) - centre) <= radius + reach;
+        });
+    }
     auto vec = [](float4 v) { return glm::dvec3(v.x, v.y, v.z); };
     glm::dvec3 normal = glm::normalize(glm::cross(vec(primitives[0].edge1), vec(primitives[0].edge2)));
     double offset = glm::dot(normal, vec(primitives[0].a));

@@ -93,7 +93,8 @@ struct Scene {
     bool hasLight(int type) const;
     int triangleCount() const;
     // True if light leaving any surface can reach another: false only for specular-free
-    // scenes whose surfaces all lie in one plane (nothing there can light anything else).
+    // scenes whose surfaces all lie in one plane, or that are one sphere lit from outside
+    // (nothing there can light anything else).
     bool canInterreflect() const;
 };
 
