@@ -86,6 +86,26 @@ TEST_P(FloorUnderPointLight, MatchesTheClosedForm) {
 
 INSTANTIATE_TEST_SUITE_P(DirectModes, FloorUnderPointLight, ::testing::Values(DirectLight::Photons, DirectLight::Rays));
 
+// A sphere light 2 mm across, 2 m up, lights the floor as a point light of intensity P / 4 pi.
+// Its cone is 1 - cos = 1e-7 to 5e-7 wide, under float's step at 1 (6e-8) by a few: computed as
+// 1 - sqrt(1 - sin^2) in float, the shadow rays' solid angle was off by up to 15 % per HitPoint.
+TEST(Render, TinySphereLightShinesLikeAPointLight) {
+    Scene point = floorScene(), sphere = floorScene();
+    Light& light = sphere.lights[0];
+    light.type = LIGHT_SPHERE;
+    light.position.w = 0.001f;
+    light.radiance = float4{float(light.power.x / (M_PI * 4 * M_PI * 1e-6)), 0, 0, 0};
+    light.radiance.y = light.radiance.z = light.radiance.x;
+    RenderSettings settings = point.render;
+    settings.photons = 1'000'000;
+    settings.direct = DirectLight::Rays;
+    settings.directSamplesPerBatch = 1; // the cone is so narrow that one sample is exact
+    Image a = blockMeans(render(point, settings), 4), b = blockMeans(render(sphere, settings), 4);
+    double worst = 0;
+    for (size_t i = 0; i < a.rgb.size(); ++i) worst = std::max(worst, std::fabs(double(b.rgb[i]) / a.rgb[i] - 1));
+    EXPECT_LT(worst, 0.002);
+}
+
 TEST(Render, UpdateRulesAndDirectModesAgreeOnSphere) {
     Scene scene = smallSphere();
     RenderSettings base = scene.render;
