@@ -107,7 +107,8 @@ TEST(Cli, BadFlagsExitTwo) {
     fs::path out = workDirectory() / "never.exr";
     for (const char* flags : {"--alpha 1.5", "--alpha x", "--radius 0", "--photons -3", "--photons 10Q", "--update sometimes",
                               "--time never", "--batch 0", "-o /nonexistent-directory/x.exr", "-o out.tiff", "--bogus-flag",
-                              "--stats-json /nonexistent-directory/s.json", "--no-skip=bogus"}) {
+                              "--stats-json /nonexistent-directory/s.json", "--no-skip=bogus", "--caustic-boost 0.5",
+                              "--caustic-boost many"}) {
         fs::remove(out);
         Result r = runPpmcl("render " + tinyScene() + " " + flags + (std::string(flags).find("-o ") == 0 ? "" : " -o " + out.string()));
         EXPECT_EQ(r.exitCode, 2) << flags << ": " << r.output;
@@ -238,6 +239,36 @@ TEST(Cli, BenchMeasuresErrorAgainstAReference) {
     Result refused = runPpmcl("bench " + tinyScene() + " --reference " + small.string());
     EXPECT_EQ(refused.exitCode, 2) << refused.output;
     EXPECT_NE(refused.output.find("expected 40x30"), std::string::npos) << refused.output;
+}
+
+TEST(Cli, BenchTimesTheRenderToATargetError) {
+    fs::path directory = workDirectory(), reference = directory / "target-ref.exr", csv = directory / "target.csv";
+    ASSERT_EQ(runPpmcl("render " + tinyScene() + " --photons 400k -o " + reference.string()).exitCode, 0);
+    // A loose target is met, an impossible one is reported as not reached within the cap.
+    Result r = runPpmcl("bench " + tinyScene() + " --reference " + reference.string() +
+                        " --target 0.05 --photons 2M --compare no-skip=none,refit --csv " + csv.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(csv);
+    std::string header, line;
+    std::getline(in, header);
+    EXPECT_EQ(header, "configuration,target,photons_per_second,image_photons,image_seconds,roi_photons,roi_seconds");
+    int rows = 0;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream cellStream(line);
+        for (std::string cell; std::getline(cellStream, cell, ',');) cells.push_back(cell);
+        ASSERT_GE(cells.size(), 5u) << line;
+        EXPECT_GT(std::stoll(cells[3]), 0) << line;       // photons when it was met
+        EXPECT_LE(std::stoll(cells[3]), 2'000'000) << line;
+        ++rows;
+    }
+    EXPECT_EQ(rows, 2);
+    Result never = runPpmcl("bench " + tinyScene() + " --reference " + reference.string() + " --target 1e-12 --photons 100k");
+    ASSERT_EQ(never.exitCode, 0) << never.output;
+    EXPECT_NE(never.output.find("not reached"), std::string::npos) << never.output;
+    Result bad = runPpmcl("bench " + tinyScene() + " --reference " + reference.string() + " --target -1");
+    EXPECT_EQ(bad.exitCode, 2) << bad.output;
+    EXPECT_NE(bad.output.find("--target"), std::string::npos) << bad.output;
 }
 
 TEST(Cli, TuneStoresTheBestBatchForRender) {
