@@ -75,6 +75,7 @@ TEST(SceneLoader, ProjectScenesLoad) {
 
 TEST(SceneLoader, EveryBadInputNamesItsField) {
     std::vector<BadCase> cases = {
+        {"caustic boost below 1", [](json& s) { s["render"]["caustic_boost"] = 0.5; }, "render.caustic_boost"},
         {"no lights", [](json& s) { s["lights"] = json::array(); }, "lights"},
         {"light without power", [](json& s) { s["lights"] = json::parse(R"([{"type":"point","position":[0,1,0],"intensity":[0,0,0]}])"); }, "lights"},
         {"negative intensity", [](json& s) { s["lights"][0]["intensity"] = {-1, 1, 1}; }, "lights[0].intensity"},

@@ -263,13 +263,14 @@ void parseLights(const Field& lights, Scene& scene) {
 
 void parseRender(const Field& r, RenderSettings& s) {
     r.requireObject({"photons", "alpha", "initial_radius", "max_depth", "batch", "seed", "update",
-                     "counting", "direct"});
+                     "counting", "direct", "caustic_boost"});
     if (r.has("photons")) s.photons = r["photons"].count(1, uint64_t(1) << 50);
     if (r.has("alpha")) s.alpha = r["alpha"].number(0, 1, true, true);
     if (r.has("initial_radius")) s.initialRadius = r["initial_radius"].positive();
     if (r.has("max_depth")) s.maxDepth = int(r["max_depth"].count(1, 32));
     if (r.has("batch")) s.batch = r["batch"].count(1, uint64_t(1) << 28);
     if (r.has("seed")) s.seed = r["seed"].count(0, UINT64_MAX);
+    if (r.has("caustic_boost")) s.causticBoost = r["caustic_boost"].number(1, 1e6, false, false);
     auto choose = [&](const char* key, const char* a, const char* b) {
         std::string v = r[key].string();
         if (v != a && v != b) r[key].fail(std::string("\"") + a + "\" or \"" + b + "\"");
