@@ -1,6 +1,7 @@
 /* Photon pass: one work-item traces one photon from a light (chosen in proportion to power)
  * through mirrors, glass and diffuse bounces (Russian roulette, maxDepth interactions), and
  * at every diffuse hit updates each HitPoint within its current radius. */
+#include "bounce_guiding.h"
 #include "emission.h"
 #include "hitpoint_update.h"
 #include "shared/kdtree.h"
@@ -32,6 +33,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 flux,
 __kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
                            __global const Material* materials, __global const Light* lights,
                            int lightCount, __global const EmissionCone* cones,
+                           __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                            __global const HitPoint* hitPoints,
                            __global HitPointState* states, __global const KdNode* kdNodes,
                            __global const float* kdMaxRadius2, int kdFirstLeaf,
@@ -68,7 +70,14 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             if (rngNextFloat(&rng) >= survival) return;
             flux *= color / survival;
             origin = point + facing * rayEpsilon;
+#ifdef HAS_BOUNCE_GUIDING
+            float bounceWeight;
+            direction = guidedBounce(point, facing, specularSpheres, specularSphereCount, causticBoost, &rng, &bounceWeight);
+            if (bounceWeight == 0.0f) return;
+            flux *= bounceWeight;
+#else
             direction = sampleCosineHemisphere(facing, rngNextFloat(&rng), rngNextFloat(&rng));
+#endif
             continue;
         }
 #ifdef HAS_MIRROR

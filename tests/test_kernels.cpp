@@ -374,3 +374,55 @@ TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
     double f = regions[0].solidAngle / (2 * M_PI), share = 99 * f / (1 + 99 * f);
     EXPECT_NEAR(inCone / double(n), share + (1 - share) * f, 0.005);
 }
+
+// A diffuse bounce from the floor under sphere's glass ball, guided toward it (K = 8): the
+// weights that guided bounces carry into any region of directions must add up to the
+// region's cosine-weighted measure, as plain cosine sampling gives, while the ball's cone
+// gets more of the photons.
+TEST(Kernels, GuidedBounceCarriesTheCosineWeightIntoEveryRegion) {
+    cl::Program program = buildUnitTestProgram("");
+    cl::Kernel kernel(program, "bounceEach");
+    const int n = 4'000'000;
+    dvec point = {0.8, 0, 0.3}, centre = {0, 1, 0}; // beside the ball's foot, the ball above
+    double radius = 1;
+    std::vector<float4> spheres = {f4(centre[0], centre[1], centre[2], radius), f4(5, 0.5, 5, 0.5)};
+    cl::Buffer directions(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    run(kernel, n, f4(point[0], point[1], point[2]), f4(0, 1, 0), buffer(spheres), cl_int(spheres.size()), 8.0f,
+        directions, cl_ulong(3), cl_int(n));
+    std::vector<float4> d = read<float4>(directions, n);
+    dvec toBall = sub(centre, point);
+    double distance = std::sqrt(dotd(toBall, toBall)), cosCone = std::sqrt(1 - radius * radius / (distance * distance));
+    toBall = unit(toBall);
+    // The cosine-weighted measure (1/pi) integral of cos over a region, by quadrature on a fine
+    // grid of the hemisphere, so that the cone's share is exact and not assumed.
+    auto cosineMeasure = [](const std::function<bool(dvec)>& contains) {
+        const int steps = 1500;
+        double sum = 0;
+        for (int i = 0; i < steps; ++i)
+            for (int j = 0; j < 2 * steps; ++j) {
+                double theta = (i + 0.5) * (M_PI / 2) / steps, phi = (j + 0.5) * M_PI / steps;
+                dvec v = {std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)};
+                if (contains(v)) sum += std::cos(theta) * std::sin(theta) * (M_PI / 2 / steps) * (M_PI / steps);
+            }
+        return sum / M_PI;
+    };
+    struct Region { const char* name; std::function<bool(dvec)> contains; };
+    std::vector<Region> regions = {{"cone toward the ball", [&](dvec v) { return dotd(v, toBall) >= cosCone; }}};
+    for (int band = 0; band < 4; ++band)
+        regions.push_back({"band of elevation", [band](dvec v) { return v[1] > 0.25 * band && v[1] <= 0.25 * (band + 1); }});
+    int inCone = 0;
+    for (const Region& region : regions) {
+        double sum = 0, sum2 = 0;
+        int hits = 0;
+        for (int i = 0; i < n; ++i)
+            if (region.contains(d3(d[i]))) { sum += d[i].w; sum2 += double(d[i].w) * d[i].w; ++hits; }
+        if (&region == &regions[0]) inCone = hits;
+        double mean = sum / n, standardError = std::sqrt((sum2 / n - mean * mean) / n);
+        double expected = cosineMeasure(region.contains);
+        EXPECT_NEAR(mean, expected, 5 * standardError + 1e-4) << region.name;
+        EXPECT_NEAR(mean / expected, 1.0, 0.01) << region.name;
+    }
+    double coneMeasure = cosineMeasure(regions[0].contains);
+    EXPECT_GT(inCone, 1.5 * coneMeasure * n) << "the ball's cone (" << coneMeasure << " of the cosine measure) gets more";
+    for (int i = 0; i < n; ++i) ASSERT_GE(d[i].y * (d[i].w > 0), 0.0f) << "a live photon leaves above the floor";
+}

@@ -48,6 +48,9 @@ void Renderer::begin() {
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
     emissionCones_ = upload("emission cones", guide.cones);
+    specularSphereCount_ = int(guide.specularSpheres.size());
+    if (guide.specularSpheres.empty()) guide.specularSpheres.push_back(float4{0, 0, 0, 0}); // no zero-size buffers
+    specularSpheres_ = upload("specular bounding spheres", guide.specularSpheres);
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
     radius2Table_ = upload("the radius table", schedule_.radius2);
@@ -173,7 +176,8 @@ uint64_t Renderer::step(uint64_t photons) {
         photons = settings_.photons - photonsEmitted_;
     } else if (!hitPoints_.empty()) {
         setKernelArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
-                     emissionCones_, hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
+                     emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
+                     hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);

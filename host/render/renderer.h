@@ -81,7 +81,8 @@ private:
     std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
     int directSamples_ = 0;
 
-    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emissionCones_, camera_;
+    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emissionCones_, specularSpheres_, camera_;
+    int specularSphereCount_ = 0;
     cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, irradiance_, deviceTotals_;
 
     uint64_t photonsEmitted_ = 0;

@@ -45,7 +45,9 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
     guide.lights = scene.lights;
     Bounds geometry;
     for (const Primitive& p : scene.primitives) geometry.grow(primitiveBounds(p));
-    std::vector<Sphere> specular = skips.causticGuiding ? specularSpheres(scene) : std::vector<Sphere>{};
+    std::vector<Sphere> specular = skips.causticGuiding && causticBoost > 1 ? specularSpheres(scene) : std::vector<Sphere>{};
+    for (const Sphere& s : specular)
+        guide.specularSpheres.push_back(float4{float(s.centre.x), float(s.centre.y), float(s.centre.z), float(s.radius)});
     for (Light& light : guide.lights) {
         float signs[3] = {0, 0, 0}, fraction = 1;
         if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty()) fraction = halfSpaceSigns(light, geometry, signs);

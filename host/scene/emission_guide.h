@@ -16,9 +16,13 @@ struct EmissionGuide {
     std::vector<Light> lights;
     std::vector<EmissionCone> cones; // [light.firstCone, + coneCount) belong to each light
     int causticLights = 0;           // point lights that got cones
+    // Bounding spheres (centre, w = radius) of the mirror and glass shapes, toward which
+    // diffuse bounces are guided; empty without caustic guiding.
+    std::vector<float4> specularSpheres;
+    bool guidesBounces() const { return !specularSpheres.empty(); }
 };
 
-// Cones past this count per light are merged into one around all specular shapes.
+// Cones past this count per light (and per bounce) are merged into one around all specular shapes.
 constexpr int kMaxConesPerLight = 16;
 
 // causticBoost: photons per steradian toward specular shapes over those elsewhere (> 1; 1 or

@@ -5,6 +5,7 @@
 #include "shared/kdtree.h"
 #include "hitpoint_update.h"
 #include "emission.h"
+#include "bounce_guiding.h"
 #include "batch.cl"
 
 __kernel void intersectEach(__global const Primitive* primitives, __global const float4* origins,
@@ -111,4 +112,15 @@ __kernel void structSizes(__global int* sizes) {
     sizes[6] = sizeof(HitPoint);
     sizes[7] = sizeof(HitPointState);
     sizes[8] = sizeof(Camera);
+}
+
+/* Bounce i off a diffuse surface at `point` with `normal`, guided toward the spheres. */
+__kernel void bounceEach(float4 point, float4 normal, __global const float4* spheres, int sphereCount, float boost,
+                         __global float4* directions, ulong seed, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    Rng rng = rngCreate(seed, (ulong)i);
+    float weight;
+    float3 direction = guidedBounce(point.xyz, normal.xyz, spheres, sphereCount, boost, &rng, &weight);
+    directions[i] = (float4)(direction, weight);
 }
