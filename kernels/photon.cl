@@ -1,6 +1,8 @@
-/* Photon pass: one work-item traces one photon from a light (chosen in proportion to power)
- * through mirrors, glass and diffuse bounces (Russian roulette, maxDepth interactions), and
- * at every diffuse hit updates each HitPoint within its current radius. */
+/* Photon pass: one work-item traces one photon from a light (chosen in proportion to power,
+ * its direction guided toward geometry and specular shapes: emission.h) through mirrors,
+ * glass and diffuse bounces (Russian roulette, guided toward specular shapes:
+ * bounce_guiding.h; maxDepth interactions), and at every diffuse hit updates each HitPoint
+ * within its current radius. */
 #include "bounce_guiding.h"
 #include "emission.h"
 #include "hitpoint_update.h"
