@@ -14,8 +14,22 @@ inline float3 batchSum(__global const HitPointState* state) {
 #endif
 }
 
-/* totals: per HitPoint 4 doubles (as bits), the per-photon rule's running u = tau / R^2 when
- * the device sums in double; the host then never reads the states between batches. */
+/* Adds x to the unevaluated sum hi + lo (Knuth's two-sum, then renormalised): about 48
+ * significant bits from float arithmetic alone, for devices without fp64. It needs IEEE
+ * float without reassociation, which OpenCL C gives unless -cl-fast-relaxed-math is set. */
+inline void addCompensated(__global float* hi, __global float* lo, float x) {
+    float sum = *hi + x;
+    float virtualX = sum - *hi;
+    float error = (*hi - (sum - virtualX)) + (x - virtualX);
+    float low = *lo + error;
+    float high = sum + low;
+    *lo = low - (high - sum);
+    *hi = high;
+}
+
+/* totals: the per-photon rule's running u = tau / R^2 per HitPoint, 32 bytes each, kept on the
+ * device so the host never reads the states between batches: 4 doubles (as bits) where the
+ * device sums in double, else float pairs hi[0..2], lo[0..2] (then 2 unused floats). */
 __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float alpha, __global ulong* totals) {
     uint i = get_global_id(0);
     if (i >= hitPointCount) return;
@@ -23,6 +37,10 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
 #if defined(UPDATE_PER_PHOTON) && defined(ACCUMULATE_DOUBLE)
     for (int c = 0; c < 3; ++c)
         totals[4 * i + c] = as_ulong(as_double(totals[4 * i + c]) + as_double(state->batchFluxWide[c]));
+#elif defined(UPDATE_PER_PHOTON)
+    __global float* pairs = (__global float*)(totals + 4 * i);
+    float batch[3] = {state->batchFlux.x, state->batchFlux.y, state->batchFlux.z};
+    for (int c = 0; c < 3; ++c) addCompensated(pairs + c, pairs + 3 + c, batch[c]);
 #endif
 #ifdef UPDATE_BATCH
     uint m = state->batchCount;

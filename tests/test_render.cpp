@@ -153,6 +153,20 @@ TEST(Render, SameSeedSameImage) {
     }
 }
 
+// Devices without fp64 or 64-bit atomics sum in float and drain into compensated float pairs
+// on the device; on this device both paths run, and must give the same image as double sums
+// (closer than another seed's image, which differs by the noise).
+TEST(Render, FloatSumsGiveTheDoubleSumsImage) {
+    Scene scene = smallSphere();
+    RenderSettings doubles = scene.render, floats = scene.render, otherSeed = scene.render;
+    floats.doubleSums = false;
+    otherSeed.seed += 1;
+    Image a = render(scene, doubles), b = render(scene, floats), c = render(scene, otherSeed);
+    double same = compareImages(b, a).relMse, noise = compareImages(c, a).relMse;
+    EXPECT_LT(same, 1e-6);
+    EXPECT_LT(same, noise / 100) << "float " << same << ", another seed " << noise;
+}
+
 TEST(Render, BatchSizeDoesNotChangeTheImage) {
     // Photon i gets the same random numbers whatever the batch it falls in; the batch rule's
     // shrink schedule differs, which the estimate must not notice beyond the noise.

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <fstream>
 #include <random>
@@ -163,6 +164,33 @@ TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+
+// The per-photon rule's drain without fp64 (compensated float pairs in endBatch): 100,000
+// batches, each adding a batch sum of about 0.1 (the worst case again: one HitPoint), stay
+// within 1e-9 of the long-double total, where a float running total drifts past 1e-5.
+TEST(FloatDrain, CompensatedPairsKeepTheDigitsThatAFloatTotalLoses) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON", false);
+    cl::Kernel add(program, "addBatch"), endBatch(program, "endBatch");
+    cl::Buffer state = buffer(std::vector<HitPointState>(1)), totals = buffer(std::vector<cl_ulong>(4, 0));
+    const int batches = 100'000;
+    long double reference = 0;
+    float naive = 0;
+    for (int b = 0; b < batches; ++b) {
+        float value = 0.1f * (1.0f + float(b % 7) / 7.0f);
+        setKernelArguments(add, state, cl_uint(1), float4{value, value, value, 0});
+        enqueueKernel(context().queue(), add, 1);
+        setKernelArguments(endBatch, state, cl_uint(1), 0.5f, totals);
+        enqueueKernel(context().queue(), endBatch, 1);
+        reference += value;
+        naive += value;
+    }
+    std::vector<cl_ulong> raw = read<cl_ulong>(totals, 4);
+    float pairs[8];
+    std::memcpy(pairs, raw.data(), sizeof pairs);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR((double(pairs[c]) + pairs[3 + c]) / double(reference), 1.0, 1e-9) << "channel " << c;
+    EXPECT_GT(std::fabs(naive / double(reference) - 1), 1e-5) << "the hazard this test guards against";
+}
 
 TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
     cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");

@@ -33,6 +33,8 @@ void RenderFlags::add(CLI::App* command) {
     command->add_option("--direct", direct, "photons (pure photon mapping) or rays (shadow rays at HitPoints)");
     command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
     command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
+    command->add_flag("--float-sums", floatSums,
+                      "sum photons in float as devices without fp64 or 64-bit atomics do (to test that fallback)");
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");
@@ -95,6 +97,7 @@ void RenderFlags::apply(RenderSettings& s) const {
         s.workGroupSize = int(*n);
     }
     if (noDeposits) s.deposits = false;
+    if (floatSums) s.doubleSums = false;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
         if (item == "all") k = Skips::none();

@@ -11,6 +11,7 @@ namespace ppmcl {
 struct RenderFlags {
     std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup, causticBoost;
     bool noDeposits = false;
+    bool floatSums = false; // the fallback of devices without fp64 or 64-bit atomics, on any device
     std::vector<std::string> noSkip; // "all" or item names
 
     void add(CLI::App* command);

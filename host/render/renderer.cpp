@@ -113,7 +113,6 @@ void Renderer::uploadHitPoints() {
     tree_ = buildHitPointTree(hitPoints_);
     states_.assign(hitPoints_.size(), HitPointState{});
     for (HitPointState& s : states_) s.radius2 = float(settings_.initialRadius * settings_.initialRadius);
-    fluxOverRadius2_.assign(hitPoints_.size(), glm::dvec3(0));
     hitPointBuffer_ = upload("HitPoints", hitPoints_);
     stateBuffer_ = upload("HitPoint states", states_, CL_MEM_READ_WRITE);
     kdNodes_ = upload("the HitPoint kd-tree", tree_.nodes);
@@ -145,9 +144,7 @@ void Renderer::sampleDirectLight(int samples) {
     }
 }
 
-bool Renderer::deviceDrains() const {
-    return settings_.update == UpdateRule::PerPhoton && accumulatesInDouble(settings_, opencl_.description());
-}
+bool Renderer::deviceDrains() const { return settings_.update == UpdateRule::PerPhoton; }
 
 void Renderer::refreshStates() const {
     if (statesStale_ && !states_.empty())
@@ -181,15 +178,10 @@ uint64_t Renderer::step(uint64_t photons) {
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
-        statesStale_ = true;
-        if (settings_.update == UpdateRule::PerPhoton && !deviceDrains()) {
-            // Float sums are drained into double every batch so 10^9 small additions keep
-            // their digits (PPM-MATH.md, "Where float32 breaks"); with double sums the
-            // endBatch kernel does this on the device and nothing is read back.
-            refreshStates();
-            for (size_t i = 0; i < states_.size(); ++i)
-                fluxOverRadius2_[i] += glm::dvec3(states_[i].batchFlux.x, states_[i].batchFlux.y, states_[i].batchFlux.z);
-        }
+        // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
+        // (double, or compensated float pairs where the device has no fp64) so 10^9 small
+        // additions keep their digits (PPM-MATH.md, "Where float32 breaks") and nothing is
+        // read back between batches.
         setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
         enqueueKernel(queue, endBatchKernel_, states_.size(), settings_.workGroupSize);
         if (settings_.skips.refit) refitTree(); // without it the tree keeps R0 bounds, as the thesis' queries
@@ -214,18 +206,25 @@ Image Renderer::snapshot() const {
     }
     double emitted = double(std::max<uint64_t>(1, photonsEmitted_));
     refreshStates();
+    // 32 bytes per HitPoint: 4 doubles, or float pairs hi[3], lo[3] (kernels/batch.cl endBatch).
     std::vector<double> totals;
     if (deviceDrains() && !hitPoints_.empty()) {
         totals.resize(4 * hitPoints_.size());
         opencl_.queue().enqueueReadBuffer(deviceTotals_, CL_TRUE, 0, totals.size() * sizeof(double), totals.data());
     }
+    bool doubleTotals = accumulatesInDouble(settings_, opencl_.description());
+    auto total = [&](size_t i) {
+        if (doubleTotals) return glm::dvec3(totals[4 * i], totals[4 * i + 1], totals[4 * i + 2]);
+        float pairs[8];
+        std::memcpy(pairs, &totals[4 * i], sizeof pairs);
+        return glm::dvec3(double(pairs[0]) + pairs[3], double(pairs[1]) + pairs[4], double(pairs[2]) + pairs[5]);
+    };
     for (size_t i = 0; i < hitPoints_.size(); ++i) {
         const HitPoint& h = hitPoints_[i];
         glm::dvec3 radiance(0);
         if (photonsEmitted_ > 0) {
             if (settings_.update == UpdateRule::PerPhoton) {
-                glm::dvec3 u = totals.empty() ? fluxOverRadius2_[i] : glm::dvec3(totals[4 * i], totals[4 * i + 1], totals[4 * i + 2]);
-                radiance = u / (M_PI * emitted);
+                radiance = total(i) / (M_PI * emitted);
             } else {
                 const HitPointState& s = states_[i];
                 radiance = glm::dvec3(s.flux.x, s.flux.y, s.flux.z) / (M_PI * double(s.radius2) * emitted);

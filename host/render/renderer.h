@@ -61,7 +61,7 @@ private:
     void refitTree();
     void sampleDirectLight(int samples);
     void refreshStates() const; // states_ from the device, if a batch ran since the last read
-    bool deviceDrains() const;  // per-photon rule with double sums: totals kept on the device
+    bool deviceDrains() const;  // per-photon rule: totals kept on the device
     template <typename T>
     cl::Buffer upload(const char* what, const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_ONLY);
 
@@ -77,7 +77,6 @@ private:
     std::vector<HitPoint> hitPoints_;
     mutable std::vector<HitPointState> states_;
     mutable bool statesStale_ = false;
-    std::vector<glm::dvec3> fluxOverRadius2_; // per-photon rule: u = tau / R^2, drained per batch by the host
     std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
     int directSamples_ = 0;
 
