@@ -99,7 +99,7 @@ typedef struct {
 
 /* The progressive state of one HitPoint. Per-photon rule: count = photons accepted (k), and
  * the batch sum accumulates phi / R^2(k) (the invariant u = tau / R^2 of PPM-MATH.md), drained
- * to double on the host after every batch. Batch rule: count = photons accepted before this
+ * on the device after every batch into per-HitPoint totals (kernels/batch.cl). Batch rule: count = photons accepted before this
  * batch, batchCount and the batch sum = M and tau_M of this batch, radius2 and flux = R^2 and
  * tau. The batch sum is batchFluxWide (IEEE doubles, as bits) where the device has fp64 and
  * 64-bit atomics (ACCUMULATE_DOUBLE), else the float batchFlux: a float sum of 10^6 photons at
