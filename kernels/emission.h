@@ -3,6 +3,7 @@
  * since every photon's flux is divided by the density of all strategies together). */
 #ifndef PPMCL_EMISSION_H
 #define PPMCL_EMISSION_H
+#include "bounce_guiding.h"
 #include "shared/optics.h"
 
 /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it uniform
@@ -18,6 +19,7 @@ inline int towardGeometry(float3 d, float4 signs) {
 }
 
 inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmissionCone* cones,
+                       __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        float rayEpsilon, Rng* rng, float3* origin, float3* direction, float3* flux) {
     float choice = rngNextFloat(rng);
     int index = lightCount - 1;
@@ -29,10 +31,18 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
     float u1 = rngNextFloat(rng), u2 = rngNextFloat(rng);
 #ifdef HAS_SPHERE_LIGHTS
     if (light->type == LIGHT_SPHERE) {
-        /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter. */
+        /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter, whose
+         * directions are guided toward specular shapes just as a diffuse bounce's are. */
         float3 normal = sampleUniformSphere(u1, u2);
-        *origin = light->position.xyz + normal * (light->position.w + rayEpsilon);
+        float3 surface = light->position.xyz + normal * light->position.w;
+        *origin = surface + normal * rayEpsilon;
+#ifdef HAS_BOUNCE_GUIDING
+        float weight;
+        *direction = guidedBounce(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, &weight);
+        *flux *= weight; /* 0 for a cone direction into the light: the photon carries nothing */
+#else
         *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
+#endif
         return;
     }
 #endif

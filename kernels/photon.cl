@@ -46,7 +46,9 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
     if (id >= photonCount) return;
     Rng rng = rngCreate(seed, firstPhoton + id);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, cones, rayEpsilon, &rng, &origin, &direction, &flux);
+    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, rayEpsilon, &rng,
+               &origin, &direction, &flux);
+    if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
     for (int depth = 0; depth < maxDepth; ++depth) {
         int primitiveIndex;

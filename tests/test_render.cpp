@@ -297,6 +297,18 @@ TEST(Skips, CausticGuidingKeepsTheImage) {
     relMse = compareImages(blockMeans(render(room, on), 8), blockMeans(render(room, off), 8)).relMse;
     EXPECT_LT(relMse, 5e-4);
     std::printf("room, 8x8 block relMSE: caustic guiding on vs off %.2e\n", relMse);
+
+    // A sphere light's cosine-weighted directions are guided as a bounce's are.
+    Scene clear = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere-clear.json");
+    clear.camera.width = 160;
+    clear.camera.height = 120;
+    clear.render.photons = 4'000'000;
+    clear.render.initialRadius = 0.1;
+    on = off = clear.render;
+    off.skips.causticGuiding = false;
+    relMse = compareImages(blockMeans(render(clear, on), 8), blockMeans(render(clear, off), 8)).relMse;
+    EXPECT_LT(relMse, 5e-4);
+    std::printf("sphere-clear, 8x8 block relMSE: caustic guiding on vs off %.2e\n", relMse);
 }
 
 // A diffuse ball under a point light, nothing else: the ball's far side faces no light and no

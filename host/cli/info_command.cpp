@@ -76,7 +76,7 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                         std::cout << "       light " << (&l - guide.lights.data()) << ": " << l.coneCount << " cone(s), "
                                   << 100 * (1 - l.uniformProbability) << "% of its photons, " << s.causticBoost
                                   << "x as dense as elsewhere\n";
-                line(guide.guidesBounces(), "cosine bounces: diffuse bounces aim extra photons at mirrors and glass (caustic guiding)");
+                line(guide.guidesBounces(), "cosine directions: diffuse bounces and sphere lights aim extra photons at mirrors and glass (caustic guiding)");
                 return ExitOk;
             });
             return status;

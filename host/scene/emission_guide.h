@@ -4,7 +4,9 @@
 //    bounding spheres of mirror and glass shapes (Jensen's projection maps), where caustics
 //    start. Every photon is weighted by the density of all strategies (EmissionCone), so the
 //    image stays unbiased whatever the share.
-// Sphere lights emit uniformly: their photons start all over the light's surface.
+// Sphere lights get no emission cones (their photons start all over the light's surface);
+// their cosine-weighted directions are guided from the emission point as a diffuse bounce's
+// are (kernels/bounce_guiding.h).
 #pragma once
 #include <vector>
 
