@@ -25,7 +25,9 @@ Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClCon
 
 template <typename T>
 cl::Buffer Renderer::upload(const char* what, const std::vector<T>& data, cl_mem_flags flags) {
-    return opencl_.createBuffer(what, data.size() * sizeof(T), flags, const_cast<T*>(data.data()));
+    // An empty vector gets a placeholder buffer (createBuffer allocates at least a byte): the
+    // kernels never read it, since its count is zero.
+    return opencl_.createBuffer(what, data.size() * sizeof(T), flags, data.empty() ? nullptr : const_cast<T*>(data.data()));
 }
 
 void Renderer::begin() {
@@ -49,7 +51,6 @@ void Renderer::begin() {
     lights_ = upload("lights", guide.lights);
     emissionCones_ = upload("emission cones", guide.cones);
     specularSphereCount_ = int(guide.specularSpheres.size());
-    if (guide.specularSpheres.empty()) guide.specularSpheres.push_back(float4{0, 0, 0, 0}); // no zero-size buffers
     specularSpheres_ = upload("specular bounding spheres", guide.specularSpheres);
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
@@ -118,7 +119,7 @@ void Renderer::uploadHitPoints() {
     kdNodes_ = upload("the HitPoint kd-tree", tree_.nodes);
     kdMaxRadius2_ = opencl_.createBuffer("the kd-tree radii", tree_.nodes.size() * sizeof(float), CL_MEM_READ_WRITE);
     irradiance_ = upload("direct irradiance", std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
-    deviceTotals_ = upload("per-HitPoint totals", std::vector<cl_ulong>(deviceDrains() ? 4 * hitPoints_.size() : 1, 0),
+    deviceTotals_ = upload("per-HitPoint totals", std::vector<cl_ulong>(deviceDrains() ? 4 * hitPoints_.size() : 0, 0),
                            CL_MEM_READ_WRITE);
     refitTree();
 }
@@ -165,9 +166,8 @@ uint64_t Renderer::step(uint64_t photons) {
     auto start = Clock::now();
     cl::CommandQueue& queue = opencl_.queue();
     if (!hitPoints_.empty() && !photonPassNeeded()) {
-        // Nothing for photons to carry: every photon would bounce off the one plane and leave.
-        // Direct light by rays is already exact; area lights still take their samples.
-        // Area lights get the shadow samples the batches would have taken.
+        // Nothing for photons to carry (see Scene::canInterreflect): direct light by rays is
+        // already exact, and area lights get the shadow samples the batches would have taken.
         uint64_t batches = (settings_.photons - photonsEmitted_ + settings_.batch - 1) / settings_.batch;
         if (scene_.hasLight(LIGHT_SPHERE)) sampleDirectLight(int(std::min<uint64_t>(batches, 256)) * settings_.directSamplesPerBatch);
         photons = settings_.photons - photonsEmitted_;
@@ -205,7 +205,7 @@ Image Renderer::snapshot() const {
         opencl_.queue().enqueueReadBuffer(irradiance_, CL_TRUE, 0, irradiance.size() * sizeof(float4), irradiance.data());
     }
     double emitted = double(std::max<uint64_t>(1, photonsEmitted_));
-    refreshStates();
+    if (settings_.update == UpdateRule::Batch) refreshStates(); // the per-photon rule needs only its totals
     // 32 bytes per HitPoint: 4 doubles, or float pairs hi[3], lo[3] (kernels/batch.cl endBatch).
     std::vector<double> totals;
     if (deviceDrains() && !hitPoints_.empty()) {

@@ -55,10 +55,11 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         light.uniformProbability = 1;
         light.firstCone = int(guide.cones.size());
         light.coneCount = 0;
-        if (light.type != LIGHT_POINT || specular.empty() || !(causticBoost > 1)) continue;
+        if (light.type != LIGHT_POINT || specular.empty()) continue;
 
         glm::dvec3 position(light.position.x, light.position.y, light.position.z);
         std::vector<EmissionCone> cones;
+        std::vector<double> solidAngles;
         double totalSolidAngle = 0;
         bool inside = false;
         for (const Sphere& s : specular) {
@@ -72,8 +73,9 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
             cone.axis = float4{float(axis.x), float(axis.y), float(axis.z), 0};
             cone.oneMinusCosMax = float(oneMinusCos);
             cone.cosMax = float(1 - oneMinusCos);
-            cone.density = float(2 * M_PI * oneMinusCos); // solid angle, for now
-            totalSolidAngle += 2 * M_PI * oneMinusCos;
+            // The solid angle of the cone the kernel samples: that of the float 1 - cos.
+            solidAngles.push_back(2 * M_PI * double(cone.oneMinusCosMax));
+            totalSolidAngle += solidAngles.back();
             cones.push_back(cone);
         }
         // A light inside a specular shape's bounds, or cones covering half of what the light
@@ -84,21 +86,19 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         // times that of the other directions: s / (1 - s) = (K - 1) f, f the cones' part of the
         // solid angle. So the extra work is bounded, (K - 1) f of the photons, however small or
         // large the shapes look from the light. Cones share in proportion to solid angle, so
-        // every cone gets the same density.
+        // every cone gets the same density, share / total solid angle.
         double causticShare = (causticBoost - 1) * coneFraction / (1 + (causticBoost - 1) * coneFraction);
         double cumulative = 1 - causticShare;
-        for (EmissionCone& cone : cones) {
-            double probability = causticShare * cone.density / totalSolidAngle;
-            cumulative += probability;
-            cone.selectCdf = float(cumulative);
-            cone.density = float(probability / (2 * M_PI * double(cone.oneMinusCosMax)));
+        for (size_t c = 0; c < cones.size(); ++c) {
+            cumulative += causticShare * solidAngles[c] / totalSolidAngle;
+            cones[c].selectCdf = float(cumulative);
+            cones[c].density = float(causticShare / totalSolidAngle);
         }
         light.uniformProbability = float(1 - causticShare);
         light.coneCount = int(cones.size());
         guide.cones.insert(guide.cones.end(), cones.begin(), cones.end());
         guide.causticLights += 1;
     }
-    if (guide.cones.empty()) guide.cones.push_back(EmissionCone{});
     return guide;
 }
 
