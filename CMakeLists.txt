@@ -46,7 +46,9 @@ add_library(ppmcl_scene STATIC
   host/scene/emission_guide.cpp
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
-  host/scene/mesh_loader.cpp)
+  host/scene/mesh_loader.cpp
+  host/scene/settings_table.cpp
+  host/cli/units.cpp)
 target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
 
@@ -57,12 +59,12 @@ add_library(ppmcl_core STATIC
   host/device/kernel_options.cpp
   host/device/tuning_cache.cpp
   host/device/disk_cache.cpp
+  host/device/cache_directories.cpp
   host/render/radius_schedule.cpp
   host/render/reachability.cpp
   host/render/renderer.cpp
   host/film/image.cpp
   host/film/metrics.cpp
-  host/cli/units.cpp
   ${PPMCL_EMBEDDED})
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
 target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
@@ -72,7 +74,7 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
-               host/cli/bench_command.cpp host/cli/tune_command.cpp)
+               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/render_flags.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)

@@ -3,6 +3,7 @@
 // render gives the whole curve; time excludes kernel compilation and the snapshots.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -23,7 +24,8 @@ struct BenchOptions {
     std::vector<int> roi;
     std::vector<std::string> compare;
     int repeat = 1;
-    double target = 0; // > 0: measure the time to this relMSE instead of the error at budgets
+    std::string targetText; // as given to --target
+    double target = 0;      // > 0: measure the time to this relMSE instead of the error at budgets
     RenderFlags flags;
 };
 
@@ -40,41 +42,44 @@ struct Row {
     ImageError image, region;
 };
 
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts;
-    std::stringstream in(text);
-    for (std::string part; std::getline(in, part, separator);)
-        if (!part.empty()) parts.push_back(part);
-    return parts;
+// "update=photon,batch" "alpha=0.5,0.7" -> the cartesian product of the values. The keys are
+// the settings table's comparable flags, and no-skip ("none" is the baseline: everything
+// skipped as by default); each value is checked as the flag checks it.
+std::string compareKeys() {
+    std::string keys;
+    for (const Setting& setting : renderSettingsTable())
+        if (setting.comparable) keys += std::string(setting.flag) + ", ";
+    return keys + "no-skip";
 }
 
-// "update=photon,batch" "alpha=0.5,0.7" -> the cartesian product of the values.
 std::vector<Configuration> configurations(const RenderSettings& base, const std::vector<std::string>& compare) {
+    std::string keys = compareKeys();
     std::vector<Configuration> result = {{"", base}};
     for (const std::string& axis : compare) {
         size_t equals = axis.find('=');
-        if (equals == std::string::npos) throw SceneError("--compare " + axis + ": expected KEY=VALUE,VALUE,...");
+        if (equals == std::string::npos)
+            throw UsageError("--compare " + axis + ": expected KEY=VALUE,VALUE,... with KEY among " + keys);
         std::string key = axis.substr(0, equals);
+        const Setting* setting = findSettingByFlag(key);
+        if (key != "no-skip" && !(setting && setting->comparable))
+            throw UsageError("--compare " + axis + ": expected a key among " + keys + ", got \"" + key + "\"");
+        std::vector<std::string> values;
+        std::stringstream in(axis.substr(equals + 1));
+        for (std::string value; std::getline(in, value, ',');) values.push_back(value);
+        if (values.empty() || axis.back() == ',' || std::count(values.begin(), values.end(), "") > 0)
+            throw UsageError("--compare " + axis + ": expected one or more values after " + key + "=, separated by commas");
         std::vector<Configuration> next;
         for (const Configuration& c : result)
-            for (const std::string& value : split(axis.substr(equals + 1), ',')) {
+            for (const std::string& value : values) {
                 RenderFlags flags;
-                std::string* field = key == "update" ? &flags.update : key == "counting" ? &flags.counting
-                                   : key == "direct" ? &flags.direct : key == "alpha" ? &flags.alpha
-                                   : key == "radius" ? &flags.radius : key == "batch" ? &flags.batch
-                                   : key == "max-depth" ? &flags.maxDepth : key == "caustic-boost" ? &flags.causticBoost
-                                   : nullptr;
-                if (key == "no-skip") {
-                    // "none" is the baseline: everything skipped as by default.
-                    if (value != "none") flags.noSkip = {value};
-                } else if (!field) {
-                    throw SceneError("--compare " + axis + ": expected a key among update, counting, direct, alpha, radius, "
-                                     "batch, max-depth, caustic-boost, no-skip");
-                } else {
-                    *field = value;
-                }
+                if (key != "no-skip") flags.given[key] = value;
+                else if (value != "none") flags.noSkip = {value};
                 Configuration derived = c;
-                flags.apply(derived.settings);
+                try {
+                    flags.apply(derived.settings);
+                } catch (const UsageError& e) {
+                    throw UsageError("--compare " + axis + ": " + e.what());
+                }
                 derived.label += (derived.label.empty() ? "" : " ") + key + "=" + value;
                 next.push_back(derived);
             }
@@ -223,53 +228,44 @@ int printTargetRows(const std::vector<TargetRow>& rows, const BenchOptions& o) {
     return ExitOk;
 }
 
-int runBench(const BenchOptions& o) {
-    Scene scene;
-    Image reference;
-    std::vector<Configuration> configs;
-    std::vector<double> budgets;
+int runBench(BenchOptions o) {
     bool byTime = !o.time.empty();
+    Scene scene = loadScene(o.scenePath);
+    o.flags.apply(scene.render);
+    std::vector<Configuration> configs = configurations(scene.render, o.compare);
+    if (!o.photons.empty() && byTime) throw UsageError("--photons and --time: give one budget list, not both");
+    if (!o.targetText.empty()) {
+        char* end = nullptr;
+        o.target = std::strtod(o.targetText.c_str(), &end);
+        if (end != o.targetText.c_str() + o.targetText.size() || !(o.target > 0) || !std::isfinite(o.target))
+            throw UsageError("--target: expected a relMSE > 0 such as 0.01, got \"" + o.targetText + "\"");
+    }
+    std::string defaultBudgets = o.target > 0 ? "1G" : "1M,2M,4M";
+    std::vector<double> budgets;
+    for (const SettingValue& b : parseSettingList(byTime ? "time" : "photons", byTime ? "time" : "photons",
+                                                  byTime ? o.time : (o.photons.empty() ? defaultBudgets : o.photons)))
+        budgets.push_back(byTime ? b.number : double(b.count));
+    std::sort(budgets.begin(), budgets.end());
+    if (o.repeat < 1) throw UsageError("--repeat: expected an integer >= 1, got " + std::to_string(o.repeat));
+    Image reference = readImageForComparison(o.referencePath);
+    if (reference.width != scene.camera.width || reference.height != scene.camera.height)
+        throw UsageError("--reference " + o.referencePath + ": expected " + std::to_string(scene.camera.width) + "x" +
+                         std::to_string(scene.camera.height) + " like the scene's camera, got " +
+                         std::to_string(reference.width) + "x" + std::to_string(reference.height));
     Region region;
-    try {
-        scene = loadScene(o.scenePath);
-        o.flags.apply(scene.render);
-        configs = configurations(scene.render, o.compare);
-        if (!o.photons.empty() && byTime) throw SceneError("--photons and --time: give one budget list, not both");
-        if (!(o.target >= 0)) throw SceneError("--target: expected a relMSE > 0");
-        std::string defaultBudgets = o.target > 0 ? "1G" : "1M,2M,4M";
-        for (const std::string& b : split(byTime ? o.time : (o.photons.empty() ? defaultBudgets : o.photons), ',')) {
-            auto value = byTime ? parseDuration(b) : (parseCount(b) ? std::optional<double>(double(*parseCount(b))) : std::nullopt);
-            if (!value || *value <= 0) throw SceneError(std::string(byTime ? "--time " : "--photons ") + b + ": expected a positive budget");
-            budgets.push_back(*value);
-        }
-        std::sort(budgets.begin(), budgets.end());
-        if (o.repeat < 1) throw SceneError("--repeat: expected an integer >= 1");
-        try {
-            reference = readImage(o.referencePath);
-        } catch (const std::exception& e) {
-            throw SceneError(std::string("--reference: ") + e.what());
-        }
-        if (reference.width != scene.camera.width || reference.height != scene.camera.height)
-            throw SceneError("--reference " + o.referencePath + ": expected " + std::to_string(scene.camera.width) + "x" +
-                             std::to_string(scene.camera.height) + " like the scene's camera, got " +
-                             std::to_string(reference.width) + "x" + std::to_string(reference.height));
-        if (!o.roi.empty()) {
-            region = {o.roi[0], o.roi[1], o.roi[2], o.roi[3]};
-            if (region.x0 < 0 || region.y0 < 0 || region.x1 >= scene.camera.width || region.y1 >= scene.camera.height ||
-                region.x0 > region.x1 || region.y0 > region.y1)
-                throw SceneError("--roi: expected x0,y0,x1,y1 inside the image with x0 <= x1, y0 <= y1");
-        }
-        if (!o.plot.empty() && o.target > 0) throw SceneError("--plot draws the error at budgets: not with --target");
-        if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
-            throw SceneError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
-        if (!o.csv.empty()) checkOutputDirectory(o.csv);
-        if (!o.plot.empty()) {
-            if (o.plot.size() < 4 || o.plot.substr(o.plot.size() - 4) != ".png") throw SceneError("--plot " + o.plot + ": expected a .png file");
-            checkOutputDirectory(o.plot);
-        }
-    } catch (const std::exception& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return ExitBadInput;
+    if (!o.roi.empty()) {
+        region = {o.roi[0], o.roi[1], o.roi[2], o.roi[3]};
+        if (region.x0 < 0 || region.y0 < 0 || region.x1 >= scene.camera.width || region.y1 >= scene.camera.height ||
+            region.x0 > region.x1 || region.y0 > region.y1)
+            throw UsageError("--roi: expected x0,y0,x1,y1 inside the image with x0 <= x1, y0 <= y1");
+    }
+    if (!o.plot.empty() && o.target > 0) throw UsageError("--plot draws the error at budgets: not with --target");
+    if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+        throw UsageError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
+    if (!o.csv.empty()) asUsageError("--csv", [&] { checkOutputDirectory(o.csv); });
+    if (!o.plot.empty()) {
+        if (o.plot.size() < 4 || o.plot.substr(o.plot.size() - 4) != ".png") throw UsageError("--plot " + o.plot + ": expected a .png file");
+        asUsageError("--plot", [&] { checkOutputDirectory(o.plot); });
     }
 
     std::vector<Row> rows;
@@ -387,23 +383,26 @@ void addBenchCommand(CLI::App& app, std::function<int()>& run) {
     auto options = std::make_shared<BenchOptions>();
     CLI::App* sub = app.add_subcommand("bench", "Run time against error, against a reference image");
     sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
-    sub->add_option("--reference", options->referencePath, "reference image (EXR), same resolution")->required();
+    sub->add_option("--reference", options->referencePath, "reference image (EXR linear, or PNG sRGB), same resolution")
+        ->required()
+        ->check(nonEmpty("an image file"));
     options->flags.add(sub);
     // The render flags' --photons and --time are budgets here: lists of them.
     sub->remove_option(sub->get_option("--photons"));
     sub->remove_option(sub->get_option("--time"));
-    sub->add_option("--photons", options->photons, "photon budgets, e.g. 1M,2M,4M (default)");
-    sub->add_option("--time", options->time, "time budgets instead, e.g. 1s,2s,4s");
+    sub->add_option("--photons", options->photons, "photon budgets, e.g. 1M,2M,4M (default)")
+        ->check(nonEmpty("photon budgets such as 1M,2M,4M"));
+    sub->add_option("--time", options->time, "time budgets instead, e.g. 1s,2s,4s")->check(nonEmpty("time budgets such as 1s,2s"));
     sub->add_option("--repeat", options->repeat, "renders per configuration (times: median; errors: mean)");
-    sub->add_option("--target", options->target,
+    sub->add_option("--target", options->targetText,
                     "report the time to this relMSE (image, and --roi) instead; --photons or --time is then the cap "
-                    "(default 1G photons)");
-    sub->add_option("--csv", options->csv, "write the table as CSV");
-    sub->add_option("--plot", options->plot, "draw relMSE against seconds, log-log (PNG, gnuplot)");
+                    "(default 1G photons)")
+        ->check(nonEmpty("a relMSE > 0 such as 0.01"));
+    sub->add_option("--csv", options->csv, "write the table as CSV")->check(nonEmpty("a file path"));
+    sub->add_option("--plot", options->plot, "draw relMSE against seconds, log-log (PNG, gnuplot)")->check(nonEmpty("a .png path"));
     sub->add_option("--roi", options->roi, "x0,y0,x1,y1: also the error over this region")->delimiter(',')->expected(4);
-    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (update, counting, direct, alpha, radius, batch, max-depth, caustic-boost, "
-                                                  "no-skip=none,NAME); all combinations");
-    sub->add_option("--device", options->device, "OpenCL device");
+    sub->add_option("--compare", options->compare, "KEY=V1,V2 axes (" + compareKeys() + "=none,NAME); all combinations");
+    addDeviceOption(sub, options->device);
     sub->callback([options, &run] { run = [options] { return runBench(*options); }; });
 }
 

@@ -1,20 +1,51 @@
 #include "cli/commands.h"
 
 #include <iostream>
+#include <new>
 
 #include "device/opencl_context.h"
 
 namespace ppmcl {
 
+int reportFailure() {
+    try {
+        throw;
+    } catch (const Error& e) {
+        std::cerr << "ppmcl: " << e.what() << "\n";
+        return e.exitCode();
+    } catch (const cl::Error& e) {
+        std::cerr << "ppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+        return ExitOpenCl;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "ppmcl: internal error: out of host memory\n";
+        return ExitInternal;
+    } catch (const std::exception& e) {
+        std::cerr << "ppmcl: internal error (a bug of ppmcl; please report it): " << e.what() << "\n";
+        return ExitInternal;
+    } catch (...) {
+        std::cerr << "ppmcl: internal error (a bug of ppmcl; please report it): an unknown exception\n";
+        return ExitInternal;
+    }
+}
+
 int withOpenCl(const std::function<int()>& body) {
     try {
         return body();
-    } catch (const OpenClError& e) {
-        std::cerr << "\nppmcl: " << e.what() << "\n";
-    } catch (const cl::Error& e) {
-        std::cerr << "\nppmcl: OpenCL call failed: " << describeClError(e) << "\n";
+    } catch (...) {
+        std::cerr << "\n";
+        return reportFailure();
     }
-    return ExitOpenCl;
+}
+
+CLI::Validator nonEmpty(const std::string& expected) {
+    return CLI::Validator(
+        [expected](std::string& value) { return value.empty() ? "expected " + expected + ", got \"\"" : std::string(); },
+        "", "non-empty");
+}
+
+void addDeviceOption(CLI::App* command, std::string& device) {
+    command->add_option("--device", device, "OpenCL device: index from `ppmcl devices`, or part of its name")
+        ->check(nonEmpty("an index from `ppmcl devices` or part of a device name"));
 }
 
 } // namespace ppmcl

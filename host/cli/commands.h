@@ -1,16 +1,38 @@
-// One file per command; main.cpp wires them to CLI11. Each returns the process exit code:
-// 0 done, 2 bad scene or flags, 3 OpenCL failure.
+// One file per command; main.cpp wires them to CLI11. Each returns the process exit code or
+// throws one of the errors of util/errors.h, which reportFailure turns into the exit code.
 #pragma once
 #include <CLI/CLI.hpp>
 
 #include <functional>
 
+#include "util/errors.h"
+
 namespace ppmcl {
 
-enum ExitCode { ExitOk = 0, ExitBadInput = 2, ExitOpenCl = 3 };
+// The one place where a failure becomes a message on stderr and an exit code (README.md):
+// ppmcl::Error its own code, cl::Error ExitOpenCl, anything else ExitInternal, said so.
+// Call it inside a catch block: it rethrows the exception in flight to tell which it is.
+int reportFailure();
 
-// Runs `body`; an OpenCL failure prints its message (naming the call) and gives ExitOpenCl.
+// Runs `body`; a failure ends the progress line, then is reported as reportFailure does.
 int withOpenCl(const std::function<int()>& body);
+
+// Refuses an empty value ("--device ''") at parse time, naming the flag and `expected`.
+CLI::Validator nonEmpty(const std::string& expected);
+// --device, as every command that opens one takes it.
+void addDeviceOption(CLI::App* command, std::string& device);
+
+// Wraps what reading or checking a file the user named throws (std::runtime_error naming the
+// file) as a UsageError: bad input, exit 2, rather than an internal error.
+template <typename Function> auto asUsageError(const std::string& context, Function&& function) {
+    try {
+        return function();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::runtime_error& e) {
+        throw UsageError(context.empty() ? e.what() : context + ": " + e.what());
+    }
+}
 
 // Registers the subcommand; `run` is set to the command's action when it is chosen.
 void addRenderCommand(CLI::App& app, std::function<int()>& run);

@@ -2,6 +2,7 @@
 // and optionally a region.
 #include <cstdio>
 #include <iostream>
+#include <stdexcept>
 
 #include "cli/commands.h"
 #include "film/metrics.h"
@@ -15,23 +16,25 @@ void addCompareCommand(CLI::App& app, std::function<int()>& run) {
     };
     auto options = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand("compare", "Error of an image against a reference image");
-    sub->add_option("image", options->image)->required();
-    sub->add_option("reference", options->reference)->required();
+    sub->add_option("image", options->image, "image (EXR linear, PNG sRGB-decoded)")->required()->check(nonEmpty("an image file"));
+    sub->add_option("reference", options->reference, "reference image, same size")->required()->check(nonEmpty("an image file"));
     sub->add_option("--roi", options->roi, "x0,y0,x1,y1 (inclusive, row 0 at the top)")->delimiter(',')->expected(4);
     sub->callback([options, &run] {
         run = [options]() -> int {
-            try {
-                Image image = readImage(options->image), reference = readImage(options->reference);
-                ImageError all = compareImages(image, reference);
-                std::printf("image:  RMSE %.6g  relMSE %.6g\n", all.rmse, all.relMse);
-                if (!options->roi.empty()) {
-                    const auto& r = options->roi;
-                    ImageError part = compareImages(image, reference, Region{r[0], r[1], r[2], r[3]});
-                    std::printf("region: RMSE %.6g  relMSE %.6g\n", part.rmse, part.relMse);
+            Image image = readImageForComparison(options->image), reference = readImageForComparison(options->reference);
+            auto compare = [&](Region region, const std::string& context) {
+                try {
+                    return compareImages(image, reference, region);
+                } catch (const std::invalid_argument& e) {
+                    throw UsageError(context + ": " + e.what());
                 }
-            } catch (const std::exception& e) {
-                std::cerr << "ppmcl: " << e.what() << "\n";
-                return ExitBadInput;
+            };
+            ImageError all = compare(Region{}, options->image + " against " + options->reference);
+            std::printf("image:  RMSE %.6g  relMSE %.6g\n", all.rmse, all.relMse);
+            if (!options->roi.empty()) {
+                const auto& r = options->roi;
+                ImageError part = compare(Region{r[0], r[1], r[2], r[3]}, "--roi (x0,y0,x1,y1, inclusive)");
+                std::printf("region: RMSE %.6g  relMSE %.6g\n", part.rmse, part.relMse);
             }
             return ExitOk;
         };

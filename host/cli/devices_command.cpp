@@ -13,25 +13,16 @@ void addDevicesCommand(CLI::App& app, std::function<int()>& run) {
     CLI::App* command = app.add_subcommand("devices", "List OpenCL devices with the index --device takes");
     command->callback([&run] {
         run = [] {
-            try {
-                for (const DeviceDescription& d : listDevices()) {
-                    std::cout << d.index << ": " << d.name << "\n"
-                              << "   platform: " << d.platform << ", " << d.version << ", " << d.type << "\n"
-                              << "   compute units: " << d.computeUnits << ", memory: " << (d.globalMemory >> 20)
-                              << " MiB, fp64: " << (d.fp64 ? "yes" : "no")
-                              << ", 64-bit atomics: " << (d.int64Atomics ? "yes" : "no") << "\n";
-                    if (auto tuned = loadTuning(d.name))
-                        std::cout << "   tuned: batch " << tuned->batch << ", work-group "
-                                  << (tuned->workGroupSize ? std::to_string(tuned->workGroupSize) : "driver") << ", "
-                                  << std::lround(tuned->photonsPerSecond) << " photons/s on " << tuned->scene << "\n";
-                }
-            } catch (const OpenClError& e) {
-                std::cerr << "ppmcl: " << e.what() << "\n";
-                return int(ExitOpenCl);
-            } catch (const cl::Error& e) {
-                std::cerr << "ppmcl: no OpenCL platform found (" << describeClError(e)
-                          << "): install an OpenCL driver, e.g. `apt-get install pocl-opencl-icd`\n";
-                return int(ExitOpenCl);
+            for (const DeviceDescription& d : listDevices()) {
+                std::cout << d.index << ": " << d.name << "\n"
+                          << "   platform: " << d.platform << ", " << d.version << ", " << d.type << "\n"
+                          << "   compute units: " << d.computeUnits << ", memory: " << (d.globalMemory >> 20)
+                          << " MiB, fp64: " << (d.fp64 ? "yes" : "no")
+                          << ", 64-bit atomics: " << (d.int64Atomics ? "yes" : "no") << "\n";
+                if (auto tuned = loadTuning(d.name))
+                    std::cout << "   tuned: batch " << tuned->batch << ", work-group "
+                              << (tuned->workGroupSize ? std::to_string(tuned->workGroupSize) : "driver") << ", "
+                              << std::lround(tuned->photonsPerSecond) << " photons/s on " << tuned->scene << "\n";
             }
             return int(ExitOk);
         };

@@ -19,18 +19,12 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
     auto options = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand("info", "Describe a scene and the kernels it will get");
     sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
-    sub->add_option("--device", options->device, "OpenCL device");
+    addDeviceOption(sub, options->device);
     options->flags.add(sub);
     sub->callback([options, &run] {
         run = [options]() -> int {
-            Scene scene;
-            try {
-                scene = loadScene(options->scenePath);
-                options->flags.apply(scene.render);
-            } catch (const std::exception& e) {
-                std::cerr << "ppmcl: " << e.what() << "\n";
-                return ExitBadInput;
-            }
+            Scene scene = loadScene(options->scenePath);
+            options->flags.apply(scene.render);
             const RenderSettings& s = scene.render;
             std::cout << "scene:      " << scene.path << "\n"
                       << "camera:     " << scene.camera.width << "x" << scene.camera.height << ", fov " << scene.camera.fovY << "\n"

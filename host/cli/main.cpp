@@ -1,6 +1,4 @@
 // ppmcl: progressive photon mapping on OpenCL.
-#include <iostream>
-
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
@@ -20,11 +18,12 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         app.exit(e);
         return ppmcl::ExitBadInput;
+    } catch (...) {
+        return ppmcl::reportFailure();
     }
     try {
         return run();
-    } catch (const std::exception& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return 1;
+    } catch (...) {
+        return ppmcl::reportFailure();
     }
 }

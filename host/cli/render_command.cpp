@@ -20,122 +20,11 @@
 
 namespace ppmcl {
 
-void RenderFlags::add(CLI::App* command) {
-    command->add_option("--photons", photons, "photons to emit, e.g. 10M (k/M/G suffixes)");
-    command->add_option("--time", time, "stop after this long, e.g. 30s, 2m");
-    command->add_option("--batch", batch, "photons per batch, e.g. 1M");
-    command->add_option("--alpha", alpha, "radius reduction alpha, in (0, 1)");
-    command->add_option("--radius", radius, "initial radius R0 (scene units), > 0");
-    command->add_option("--seed", seed, "random seed (integer)");
-    command->add_option("--max-depth", maxDepth, "path depth limit, 1..32");
-    command->add_option("--update", update, "photon (compare-exchange per photon) or batch (shrink per batch)");
-    command->add_option("--counting", counting, "alpha (N += alpha M) or unit (N += 1 per photon)");
-    command->add_option("--direct", direct, "photons (pure photon mapping) or rays (shadow rays at HitPoints)");
-    command->add_option("--work-group", workGroup, "OpenCL work-group size (0: the driver's choice)");
-    command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
-    command->add_flag("--float-sums", floatSums,
-                      "sum photons in float as devices without fp64 or 64-bit atomics do (to test that fallback)");
-    command->add_flag("--no-skip{all}", noSkip,
-                      "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
-                      "=caustic-guiding, =facing-away");
-    command->add_option("--caustic-boost", causticBoost,
-                        "caustic guiding: photons per steradian toward mirrors and glass over elsewhere, >= 1 (1: none)");
-}
-
-[[noreturn]] static void fail(const std::string& flag, const std::string& value, const std::string& expected) {
-    throw SceneError("--" + flag + ": expected " + expected + ", got \"" + value + "\"");
-}
-
-void RenderFlags::apply(RenderSettings& s) const {
-    auto positiveNumber = [&](const std::string& flag, const std::string& value) {
-        try {
-            size_t used;
-            double x = std::stod(value, &used);
-            if (used == value.size() && std::isfinite(x)) return x;
-        } catch (...) {
-        }
-        fail(flag, value, "a number");
-    };
-    if (!photons.empty()) {
-        auto n = parseCount(photons);
-        if (!n || *n == 0) fail("photons", photons, "a positive count such as 10M");
-        s.photons = *n;
-    }
-    if (!batch.empty()) {
-        auto n = parseCount(batch);
-        if (!n || *n == 0 || *n > (uint64_t(1) << 28)) fail("batch", batch, "a count in [1, 268M]");
-        s.batch = *n;
-    }
-    if (!time.empty()) {
-        auto t = parseDuration(time);
-        if (!t || *t <= 0) fail("time", time, "a duration > 0 such as 30s or 2m");
-        s.timeLimitSeconds = *t;
-    }
-    if (!alpha.empty()) {
-        double a = positiveNumber("alpha", alpha);
-        if (!(a > 0 && a < 1)) fail("alpha", alpha, "a number in (0, 1)");
-        s.alpha = a;
-    }
-    if (!radius.empty()) {
-        double r = positiveNumber("radius", radius);
-        if (!(r > 0)) fail("radius", radius, "a number > 0");
-        s.initialRadius = r;
-    }
-    if (!seed.empty()) {
-        auto n = parseCount(seed);
-        if (!n) fail("seed", seed, "a non-negative integer");
-        s.seed = *n;
-    }
-    if (!maxDepth.empty()) {
-        auto n = parseCount(maxDepth);
-        if (!n || *n < 1 || *n > 32) fail("max-depth", maxDepth, "an integer in [1, 32]");
-        s.maxDepth = int(*n);
-    }
-    if (!workGroup.empty()) {
-        auto n = parseCount(workGroup);
-        if (!n || *n > 4096) fail("work-group", workGroup, "an integer in [0, 4096]");
-        s.workGroupSize = int(*n);
-    }
-    if (noDeposits) s.deposits = false;
-    if (floatSums) s.doubleSums = false;
-    for (const std::string& item : noSkip) {
-        Skips& k = s.skips;
-        if (item == "all") k = Skips::none();
-        else if (item == "guiding") k.guiding = false;
-        else if (item == "caustic-guiding") k.causticGuiding = false;
-        else if (item == "facing-away") k.facingAway = false;
-        else if (item == "refit") k.refit = false;
-        else if (item == "photon-pass") k.photonPass = false;
-        else if (item == "zero-weight") k.zeroWeight = false;
-        else if (item == "program-cache") k.programCache = false;
-        else fail("no-skip", item, "all, refit, photon-pass, zero-weight, program-cache, guiding, caustic-guiding or facing-away");
-    }
-    if (!causticBoost.empty()) {
-        double boost = positiveNumber("caustic-boost", causticBoost);
-        if (!(boost >= 1 && boost <= 1e6)) fail("caustic-boost", causticBoost, "a number in [1, 1e6]");
-        s.causticBoost = boost;
-    }
-    if (!update.empty()) {
-        if (update != "photon" && update != "batch") fail("update", update, "photon or batch");
-        s.update = update == "photon" ? UpdateRule::PerPhoton : UpdateRule::Batch;
-    }
-    if (!counting.empty()) {
-        if (counting != "alpha" && counting != "unit") fail("counting", counting, "alpha or unit");
-        s.counting = counting == "alpha" ? CountingRule::Alpha : CountingRule::Unit;
-    }
-    if (!direct.empty()) {
-        if (direct != "photons" && direct != "rays") fail("direct", direct, "photons or rays");
-        s.direct = direct == "photons" ? DirectLight::Photons : DirectLight::Rays;
-    }
-}
-
 namespace {
 
 // Set by SIGINT/SIGTERM: the render finishes its batch, writes the estimate so far, exits 130.
 std::atomic<int> stopSignal{0};
 extern "C" void requestStop(int signal) { stopSignal = signal; }
-
-constexpr int ExitInterrupted = 130;
 
 struct RenderCommand {
     std::string scenePath, statsJson, device, snapshotEvery;
@@ -173,23 +62,17 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
 
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
-    Scene scene;
+    Scene scene = loadScene(scenePath);
     std::vector<std::string> targets = outputs;
-    try {
-        scene = loadScene(scenePath);
-        flags.apply(scene.render);
-        if (targets.empty()) {
-            std::string stem = std::filesystem::path(scenePath).stem().string();
-            targets = {stem + ".exr", stem + ".png"};
-        }
-        for (const std::string& target : targets) checkOutputPath(target);
-        if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
-            throw SceneError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
-        if (!statsJson.empty()) checkOutputDirectory(statsJson);
-    } catch (const std::exception& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return ExitBadInput;
+    flags.apply(scene.render);
+    if (targets.empty()) {
+        std::string stem = std::filesystem::path(scenePath).stem().string();
+        targets = {stem + ".exr", stem + ".png"};
     }
+    for (const std::string& target : targets) asUsageError("-o", [&] { checkOutputPath(target); });
+    if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
+        throw UsageError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
+    if (!statsJson.empty()) asUsageError("--stats-json", [&] { checkOutputDirectory(statsJson); });
     RenderSettings settings = scene.render;
     bool terminal = isatty(STDERR_FILENO) && !quiet;
 
@@ -203,12 +86,12 @@ int RenderCommand::run() const {
         Image image = renderer.snapshot();
         std::map<std::string, std::string> metadata = {
             {"ppmcl:photons_emitted", std::to_string(renderer.photonsEmitted())}, {"ppmcl:scene", scenePath}};
-        for (const std::string& target : targets) writeImage(image, target, metadata);
+        for (const std::string& target : targets) asUsageError("-o", [&] { writeImage(image, target, metadata); });
     };
 
     int status = withOpenCl([&]() -> int {
         OpenClContext opencl(device);
-        if (flags.batch.empty() && flags.workGroup.empty()) {
+        if (!flags.has("batch") && !flags.has("work-group")) {
             if (auto tuned = loadTuning(opencl.description().name)) {
                 settings.batch = tuned->batch;
                 settings.workGroupSize = tuned->workGroupSize;
@@ -274,12 +157,14 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     auto command = std::make_shared<RenderCommand>();
     CLI::App* sub = app.add_subcommand("render", "Render a scene with progressive photon mapping");
     sub->add_option("scene", command->scenePath, "scene file (JSON)")->required();
-    sub->add_option("-o,--output", command->outputs, "output image(s): .exr (linear float) or .png (sRGB)");
+    sub->add_option("-o,--output", command->outputs, "output image(s): .exr (linear float) or .png (sRGB)")
+        ->check(nonEmpty("an image path ending in .exr or .png"));
     command->flags.add(sub);
-    sub->add_option("--device", command->device, "OpenCL device: index from `ppmcl devices`, or part of its name");
-    sub->add_option("--stats-json", command->statsJson, "write the figures as JSON");
+    addDeviceOption(sub, command->device);
+    sub->add_option("--stats-json", command->statsJson, "write the figures as JSON")->check(nonEmpty("a file path"));
     sub->add_flag("--quiet", command->quiet, "no progress line");
-    sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s");
+    sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s")
+        ->check(nonEmpty("a duration > 0 such as 30s"));
     sub->callback([command, &run] { run = [command] { return command->run(); }; });
 }
 

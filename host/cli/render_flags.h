@@ -1,22 +1,33 @@
-// The flags that override a scene's render block, shared by render, info (and bench, tune).
+// The flags that override a scene's render block, shared by render, info, bench and tune:
+// one per entry of the settings table (scene/settings_table.h), and the switches below.
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include <map>
 #include <string>
 
 #include "scene/scene.h"
+#include "scene/settings_table.h"
 
 namespace ppmcl {
 
 struct RenderFlags {
-    std::string photons, time, batch, alpha, radius, seed, update, counting, direct, maxDepth, workGroup, causticBoost;
+    std::map<std::string, std::string> given; // flag (without "--") -> its text, as given
     bool noDeposits = false;
     bool floatSums = false; // the fallback of devices without fp64 or 64-bit atomics, on any device
     std::vector<std::string> noSkip; // "all" or item names
 
+    // Keeps a pointer to this object for the options: call it on an object that stays put.
     void add(CLI::App* command);
-    // Checks and applies the given flags; throws SceneError naming the flag.
+    bool has(const std::string& flag) const { return given.count(flag) > 0; }
+    // Checks and applies the given flags; throws UsageError naming the flag, the value and the range.
     void apply(RenderSettings& settings) const;
 };
+
+// A comma-separated list given to `listFlag`, each item a value of the table's setting
+// `settingFlag` (tune --batches: batch). Throws UsageError naming the flag, the item and the
+// range; an empty list or item is refused, not skipped.
+std::vector<SettingValue> parseSettingList(const std::string& listFlag, const std::string& settingFlag,
+                                           const std::string& text);
 
 } // namespace ppmcl

@@ -22,37 +22,23 @@ struct TuneOptions {
     int repeat = 3;
 };
 
-std::vector<uint64_t> counts(const std::string& list, const char* flag, bool allowZero) {
+std::vector<uint64_t> counts(const char* listFlag, const char* settingFlag, const std::string& list) {
     std::vector<uint64_t> values;
-    std::stringstream in(list);
-    for (std::string item; std::getline(in, item, ',');) {
-        auto n = parseCount(item);
-        if (!n || (!allowZero && *n == 0)) throw SceneError(std::string(flag) + ": expected counts such as 64k,1M, got \"" + item + "\"");
-        values.push_back(*n);
-    }
-    if (values.empty()) throw SceneError(std::string(flag) + ": expected at least one value");
+    for (const SettingValue& v : parseSettingList(listFlag, settingFlag, list)) values.push_back(v.count);
     return values;
 }
 
 int runTune(const TuneOptions& o) {
-    Scene scene;
-    std::vector<uint64_t> batches, groups;
-    double budget = 0;
-    uint64_t photons = 0;
-    try {
-        scene = loadScene(o.scenePath);
-        batches = counts(o.batches, "--batches", false);
-        groups = counts(o.workGroups, "--work-groups", true);
-        auto b = parseDuration(o.budget);
-        if (!b || *b <= 0) throw SceneError("--budget: expected a duration such as 60s, got \"" + o.budget + "\"");
-        budget = *b;
-        photons = o.photons.empty() ? std::max<uint64_t>(4'000'000, 2 * *std::max_element(batches.begin(), batches.end()))
-                                    : counts(o.photons, "--photons", false)[0];
-        if (o.repeat < 1) throw SceneError("--repeat: expected an integer >= 1");
-    } catch (const std::exception& e) {
-        std::cerr << "ppmcl: " << e.what() << "\n";
-        return ExitBadInput;
-    }
+    Scene scene = loadScene(o.scenePath);
+    // Each value is checked against the range render takes, so what tune stores render can use.
+    std::vector<uint64_t> batches = counts("batches", "batch", o.batches);
+    std::vector<uint64_t> groups = counts("work-groups", "work-group", o.workGroups);
+    auto b = parseDuration(o.budget);
+    if (!b || *b <= 0) throw UsageError("--budget: expected a duration > 0 such as 60s, got \"" + o.budget + "\"");
+    double budget = *b;
+    uint64_t photons = o.photons.empty() ? std::max<uint64_t>(4'000'000, 2 * *std::max_element(batches.begin(), batches.end()))
+                                         : parseSettingText(*findSettingByFlag("photons"), o.photons).count;
+    if (o.repeat < 1) throw UsageError("--repeat: expected an integer >= 1, got " + std::to_string(o.repeat));
     auto start = std::chrono::steady_clock::now();
     auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     int status = withOpenCl([&]() -> int {
@@ -107,11 +93,15 @@ void addTuneCommand(CLI::App& app, std::function<int()>& run) {
     auto options = std::make_shared<TuneOptions>();
     CLI::App* sub = app.add_subcommand("tune", "Find the fastest batch and work-group size for a device");
     sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
-    sub->add_option("--device", options->device, "OpenCL device");
-    sub->add_option("--budget", options->budget, "stop measuring after this long (default 60s)");
-    sub->add_option("--batches", options->batches, "batch sizes to try (default 64k,256k,1M,4M)");
-    sub->add_option("--work-groups", options->workGroups, "work-group sizes to try, 0 = the driver's (default 0,16,64,256)");
-    sub->add_option("--photons", options->photons, "photons per run (default max(4M, 2 x largest batch))");
+    addDeviceOption(sub, options->device);
+    sub->add_option("--budget", options->budget, "stop measuring after this long (default 60s)")
+        ->check(nonEmpty("a duration > 0 such as 60s"));
+    sub->add_option("--batches", options->batches, "batch sizes to try (default 64k,256k,1M,4M)")
+        ->check(nonEmpty("batch sizes such as 64k,1M"));
+    sub->add_option("--work-groups", options->workGroups, "work-group sizes to try, 0 = the driver's (default 0,16,64,256)")
+        ->check(nonEmpty("work-group sizes such as 0,64"));
+    sub->add_option("--photons", options->photons, "photons per run (default max(4M, 2 x largest batch))")
+        ->check(nonEmpty("a photon count such as 4M"));
     sub->add_option("--repeat", options->repeat, "measured runs per configuration, after one warm-up (default 3)");
     sub->callback([options, &run] { run = [options] { return runTune(*options); }; });
 }

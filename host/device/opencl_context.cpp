@@ -1,8 +1,10 @@
 #include "device/opencl_context.h"
 
+#include "device/cache_directories.h"
 #include "device/disk_cache.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -35,9 +37,15 @@ std::string describeClError(const cl::Error& error) {
 }
 
 std::vector<DeviceDescription> listDevices() {
+    prepareCacheDirectories(); // before the first OpenCL call: PoCL reads POCL_CACHE_DIR once
     std::vector<cl::Platform> platforms;
-    cl_int status = cl::Platform::get(&platforms);
-    if (status != CL_SUCCESS || platforms.empty())
+    try {
+        cl::Platform::get(&platforms);
+    } catch (const cl::Error& e) {
+        throw OpenClError("no OpenCL platform found (" + describeClError(e) +
+                          "): install an OpenCL driver, e.g. `apt-get install pocl-opencl-icd` for the CPU");
+    }
+    if (platforms.empty())
         throw OpenClError("no OpenCL platform found: install an OpenCL driver, e.g. "
                           "`apt-get install pocl-opencl-icd` for the CPU");
     std::vector<DeviceDescription> devices;
@@ -67,7 +75,11 @@ std::vector<DeviceDescription> listDevices() {
             devices.push_back(d);
         }
     }
-    if (devices.empty()) throw OpenClError("OpenCL platforms exist but none has a device");
+    if (devices.empty()) {
+        std::string names;
+        for (cl::Platform& platform : platforms) names += (names.empty() ? "" : ", ") + platform.getInfo<CL_PLATFORM_NAME>();
+        throw OpenClError("OpenCL platforms exist (" + names + ") but none has a device");
+    }
     return devices;
 }
 
@@ -77,28 +89,30 @@ static std::string listForMessage(const std::vector<DeviceDescription>& devices)
     return text;
 }
 
-OpenClContext::OpenClContext(const std::string& requested) {
-    std::vector<DeviceDescription> devices;
-    try {
-        devices = listDevices();
-    } catch (const cl::Error& e) {
-        throw OpenClError("no OpenCL platform found (" + describeClError(e) +
-                          "): install an OpenCL driver, e.g. `apt-get install pocl-opencl-icd`");
-    }
-    std::string selector = requested;
-    if (selector.empty() && std::getenv("PPMCL_DEVICE")) selector = std::getenv("PPMCL_DEVICE");
-    const DeviceDescription* chosen = nullptr;
-    if (selector.empty()) {
-        chosen = &devices[0];
-    } else if (std::all_of(selector.begin(), selector.end(), ::isdigit)) {
-        size_t index = std::stoul(selector);
-        if (index < devices.size()) chosen = &devices[index];
+// `selector` names a device as --device takes it; `source` says where it came from, for the message.
+static const DeviceDescription& selectDevice(const std::vector<DeviceDescription>& devices, const std::string& selector,
+                                             const std::string& source) {
+    if (selector.empty()) return devices[0];
+    if (selector.find_first_not_of("0123456789") == std::string::npos) {
+        errno = 0;
+        unsigned long long index = std::strtoull(selector.c_str(), nullptr, 10);
+        if (errno != ERANGE && index < devices.size()) return devices[size_t(index)];
     } else {
         for (const auto& d : devices)
-            if (!chosen && (d.name.find(selector) != std::string::npos || d.platform.find(selector) != std::string::npos))
-                chosen = &d;
+            if (d.name.find(selector) != std::string::npos || d.platform.find(selector) != std::string::npos) return d;
     }
-    if (!chosen) throw OpenClError("no OpenCL device matches --device " + selector + "; there are:" + listForMessage(devices));
+    throw UsageError(source + ": expected an index from 0 to " + std::to_string(devices.size() - 1) +
+                     " or part of a device or platform name; the devices are:" + listForMessage(devices));
+}
+
+OpenClContext::OpenClContext(const std::string& requested) {
+    std::vector<DeviceDescription> devices = listDevices();
+    const char* environment = std::getenv("PPMCL_DEVICE");
+    const DeviceDescription* chosen = nullptr;
+    if (requested.empty() && environment && *environment)
+        chosen = &selectDevice(devices, environment, std::string("PPMCL_DEVICE=") + environment);
+    else
+        chosen = &selectDevice(devices, requested, "--device " + requested);
     description_ = *chosen;
     try {
         context_ = cl::Context(description_.device);

@@ -7,14 +7,12 @@
 #include <vector>
 
 #include "device/kernel_sources.h"
+#include "util/errors.h"
 
 namespace ppmcl {
 
 // Any OpenCL failure (exit code 3); the message names the call.
-class OpenClError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
+using OpenClError = DeviceError;
 
 struct DeviceDescription {
     int index = 0; // what --device takes

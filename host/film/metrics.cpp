@@ -1,8 +1,12 @@
 #include "film/metrics.h"
 
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "util/errors.h"
 
 namespace ppmcl {
 
@@ -12,6 +16,30 @@ Image blockMeans(const Image& image, int b) {
         for (int x = 0; x < out.width * b; ++x)
             for (int c = 0; c < 3; ++c) out.pixel(x / b, y / b)[c] += image.pixel(x, y)[c] / float(b * b);
     return out;
+}
+
+float srgbToLinear(float encoded) {
+    return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
+}
+
+Image readImageForComparison(const std::string& path) {
+    Image image;
+    try {
+        image = readImage(path);
+    } catch (const std::runtime_error& e) {
+        throw UsageError(e.what());
+    }
+    auto input = OIIO::ImageInput::open(path);
+    if (input && !input->spec().format.is_floating_point())
+        for (float& v : image.rgb) v = srgbToLinear(v);
+    for (size_t i = 0; i < image.rgb.size(); ++i)
+        if (!std::isfinite(image.rgb[i])) {
+            size_t pixel = i / 3;
+            throw UsageError(path + ": pixel (" + std::to_string(pixel % image.width) + ", " +
+                             std::to_string(pixel / image.width) + ") holds " + (std::isnan(image.rgb[i]) ? "NaN" : "infinity") +
+                             "; expected finite values in every pixel");
+        }
+    return image;
 }
 
 ImageError compareImages(const Image& image, const Image& reference, Region r) {

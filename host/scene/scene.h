@@ -9,14 +9,9 @@
 #include <vector>
 
 #include "kernels/shared/types.h"
+#include "util/errors.h"
 
 namespace ppmcl {
-
-// Bad input: names the file and the field, and says what was expected (exit code 2).
-class SceneError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
 
 enum class UpdateRule { PerPhoton, Batch };
 enum class CountingRule { Alpha, Unit };

@@ -5,18 +5,113 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
+
+#include "scene/settings_table.h"
 
 namespace ppmcl {
 namespace {
 
 using nlohmann::json;
 
-std::string describe(const json& value) {
-    std::string text = value.dump();
-    return text.size() > 60 ? text.substr(0, 57) + "..." : text;
+// Scene files nest a few levels (shapes[0].center[1]); deeper is no scene. The bound keeps
+// the parser's and the messages' work small however a file nests.
+constexpr int kMaxNesting = 64;
+constexpr size_t kQuoteLength = 60;
+
+// Appends `value` as JSON until `out` holds more than kQuoteLength characters: a message
+// quotes the start of a value, never all of a large or deep one.
+void quote(const json& value, std::string& out, int depth) {
+    if (out.size() > kQuoteLength) return;
+    if (depth > 8 && (value.is_array() || value.is_object())) {
+        out += "...";
+        return;
+    }
+    if (value.is_array()) {
+        out += '[';
+        for (size_t i = 0; i < value.size() && out.size() <= kQuoteLength; ++i) {
+            if (i) out += ',';
+            quote(value[i], out, depth + 1);
+        }
+        out += ']';
+    } else if (value.is_object()) {
+        out += '{';
+        for (auto it = value.begin(); it != value.end() && out.size() <= kQuoteLength; ++it) {
+            if (it != value.begin()) out += ',';
+            out += json(it.key()).dump() + ':';
+            quote(it.value(), out, depth + 1);
+        }
+        out += '}';
+    } else {
+        out += value.is_string() ? json(value.get_ref<const std::string&>().substr(0, kQuoteLength + 1)).dump() : value.dump();
+    }
 }
+
+std::string describe(const json& value) {
+    std::string text;
+    quote(value, text, 0);
+    return text.size() > kQuoteLength ? text.substr(0, kQuoteLength - 3) + "..." : text;
+}
+
+// Where the parser is, as Field names places ("shapes[2].center"), for the errors it finds
+// before any Field exists: nesting too deep, a field given twice.
+class ParsePosition {
+public:
+    explicit ParsePosition(const std::string& file) : file_(file) {}
+
+    bool operator()(int depth, json::parse_event_t event, json& parsed) {
+        switch (event) {
+        case json::parse_event_t::object_start:
+        case json::parse_event_t::array_start:
+            if (depth >= kMaxNesting)
+                throw SceneError(file_ + ": " + path() + ": nested deeper than " + std::to_string(kMaxNesting) +
+                                 " levels; expected a scene as in docs/scene-format.md");
+            frames_.push_back({event == json::parse_event_t::object_start, "", 0, {}});
+            break;
+        case json::parse_event_t::key: {
+            Frame& top = frames_.back();
+            top.key = parsed.get<std::string>();
+            if (!top.keys.insert(top.key).second)
+                throw SceneError(file_ + ": " + path() + ": given twice; expected each field once");
+            break;
+        }
+        case json::parse_event_t::object_end:
+        case json::parse_event_t::array_end:
+            frames_.pop_back();
+            elementDone();
+            break;
+        case json::parse_event_t::value: elementDone(); break;
+        }
+        return true;
+    }
+
+private:
+    struct Frame {
+        bool object;
+        std::string key;   // object: the current field
+        size_t index;      // array: the current element
+        std::set<std::string> keys;
+    };
+
+    void elementDone() {
+        if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+    }
+    std::string path() const {
+        std::string text;
+        for (size_t i = 0; i < frames_.size(); ++i) {
+            if (i == 8) return text + "...";
+            const Frame& f = frames_[i];
+            if (f.object) text += (text.empty() ? "" : ".") + f.key;
+            else text += "[" + std::to_string(f.index) + "]";
+        }
+        return text.empty() ? "(top level)" : text;
+    }
+
+    const std::string& file_;
+    std::vector<Frame> frames_;
+};
 
 // A JSON object together with where it sits, so every error can name file and field.
 class Field {
@@ -41,7 +136,7 @@ public:
         return Field(value_.at(index), path_ + "[" + std::to_string(index) + "]", file_);
     }
 
-    const Field& requireObject(std::initializer_list<const char*> allowed) const {
+    const Field& requireObject(const std::vector<const char*>& allowed) const {
         if (!value_.is_object()) fail("an object");
         for (auto it = value_.begin(); it != value_.end(); ++it) {
             bool known = false;
@@ -75,12 +170,21 @@ public:
         return x;
     }
     uint64_t count(uint64_t lo, uint64_t hi) const {
-        if (!value_.is_number_integer() && !(value_.is_number_float() && std::floor(value_.get<double>()) == value_.get<double>()))
-            fail("an integer");
-        double x = value_.get<double>();
-        if (x < double(lo) || x > double(hi))
-            fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-        return value_.is_number_unsigned() ? value_.get<uint64_t>() : uint64_t(x);
+        auto n = wholeNumber();
+        if (!n || *n < lo || *n > hi) fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return *n;
+    }
+    SettingValue setting(const Setting& s) const {
+        std::optional<SettingValue> v;
+        if (s.type == SettingType::Count) {
+            if (auto n = wholeNumber()) v = checkCount(s, *n);
+        } else if (s.type == SettingType::Choice) {
+            if (value_.is_string()) v = checkChoice(s, value_.get<std::string>());
+        } else if (value_.is_number()) {
+            v = checkNumber(s, value_.get<double>());
+        }
+        if (!v) fail(expectedValue(s, true));
+        return *v;
     }
     glm::vec3 vec3() const {
         if (!value_.is_array() || value_.size() != 3) fail("an array of 3 numbers");
@@ -105,6 +209,16 @@ public:
     }
 
 private:
+    // Exact for every integer the parser stored as one; a float only if whole and below 2^64,
+    // so 18446744073709551616 is refused rather than wrapped to 0.
+    std::optional<uint64_t> wholeNumber() const {
+        if (value_.is_number_unsigned()) return value_.get<uint64_t>();
+        if (value_.is_number_integer()) return std::nullopt; // negative: nlohmann stores the others unsigned
+        if (!value_.is_number_float()) return std::nullopt;
+        double x = value_.get<double>();
+        if (!(x >= 0 && x < 18446744073709551616.0) || std::floor(x) != x) return std::nullopt;
+        return uint64_t(x);
+    }
     std::string child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
     const json& value_;
     std::string path_;
@@ -262,23 +376,14 @@ void parseLights(const Field& lights, Scene& scene) {
 }
 
 void parseRender(const Field& r, RenderSettings& s) {
-    r.requireObject({"photons", "alpha", "initial_radius", "max_depth", "batch", "seed", "update",
-                     "counting", "direct", "caustic_boost"});
-    if (r.has("photons")) s.photons = r["photons"].count(1, uint64_t(1) << 50);
-    if (r.has("alpha")) s.alpha = r["alpha"].number(0, 1, true, true);
-    if (r.has("initial_radius")) s.initialRadius = r["initial_radius"].positive();
-    if (r.has("max_depth")) s.maxDepth = int(r["max_depth"].count(1, 32));
-    if (r.has("batch")) s.batch = r["batch"].count(1, uint64_t(1) << 28);
-    if (r.has("seed")) s.seed = r["seed"].count(0, UINT64_MAX);
-    if (r.has("caustic_boost")) s.causticBoost = r["caustic_boost"].number(1, 1e6, false, false);
-    auto choose = [&](const char* key, const char* a, const char* b) {
-        std::string v = r[key].string();
-        if (v != a && v != b) r[key].fail(std::string("\"") + a + "\" or \"" + b + "\"");
-        return v == a;
-    };
-    if (r.has("update")) s.update = choose("update", "photon", "batch") ? UpdateRule::PerPhoton : UpdateRule::Batch;
-    if (r.has("counting")) s.counting = choose("counting", "alpha", "unit") ? CountingRule::Alpha : CountingRule::Unit;
-    if (r.has("direct")) s.direct = choose("direct", "photons", "rays") ? DirectLight::Photons : DirectLight::Rays;
+    std::vector<const char*> keys;
+    for (const Setting& setting : renderSettingsTable())
+        if (setting.key) keys.push_back(setting.key);
+    r.requireObject(keys);
+    for (const char* key : keys) {
+        const Setting& setting = *findSettingByKey(key);
+        if (r.has(key)) setting.apply(s, r[key].setting(setting));
+    }
 }
 
 } // namespace
@@ -286,7 +391,7 @@ void parseRender(const Field& r, RenderSettings& s) {
 Scene parseScene(const std::string& text, const std::string& path) {
     json document;
     try {
-        document = json::parse(text);
+        document = json::parse(text, ParsePosition(path));
     } catch (const json::exception& e) { // parse errors, and numbers beyond double range
         throw SceneError(path + ": not valid JSON: " + e.what());
     }
