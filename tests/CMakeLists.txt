@@ -24,3 +24,7 @@ ppmcl_test(test_render test_render.cpp)
 ppmcl_test(test_cli test_cli.cpp)
 ppmcl_test(test_stability test_stability.cpp LABEL stability)
 add_dependencies(test_cli ppmcl)
+# reportFailure (host/cli/commands.cpp) is tested in-process; the rest runs build/ppmcl.
+ppmcl_test(test_errors test_errors.cpp ${CMAKE_SOURCE_DIR}/host/cli/commands.cpp)
+target_link_libraries(test_errors PRIVATE CLI11::CLI11)
+add_dependencies(test_errors ppmcl)

@@ -393,7 +393,8 @@ void addBenchCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("--photons", options->photons, "photon budgets, e.g. 1M,2M,4M (default)")
         ->check(nonEmpty("photon budgets such as 1M,2M,4M"));
     sub->add_option("--time", options->time, "time budgets instead, e.g. 1s,2s,4s")->check(nonEmpty("time budgets such as 1s,2s"));
-    sub->add_option("--repeat", options->repeat, "renders per configuration (times: median; errors: mean)");
+    sub->add_option("--repeat", options->repeat, "renders per configuration (times: median; errors: mean)")
+        ->check(nonEmpty("an integer >= 1"));
     sub->add_option("--target", options->targetText,
                     "report the time to this relMSE (image, and --roi) instead; --photons or --time is then the cap "
                     "(default 1G photons)")

@@ -77,7 +77,8 @@ int runTune(const TuneOptions& o) {
             std::cerr << "ppmcl: the budget allowed no measurement; give a larger --budget\n";
             return ExitBadInput;
         }
-        saveTuning(opencl.description().name, best);
+        // The cache directory is the user's to fix (XDG_CACHE_HOME), not a bug of ppmcl.
+        asUsageError("storing the tuning in " + tuningCachePath(), [&] { saveTuning(opencl.description().name, best); });
         std::printf("best: batch %s, work-group %s, %.0f photons/s; stored in %s\n", formatCount(double(best.batch)).c_str(),
                     best.workGroupSize ? std::to_string(best.workGroupSize).c_str() : "driver", best.photonsPerSecond,
                     tuningCachePath().c_str());
@@ -102,7 +103,8 @@ void addTuneCommand(CLI::App& app, std::function<int()>& run) {
         ->check(nonEmpty("work-group sizes such as 0,64"));
     sub->add_option("--photons", options->photons, "photons per run (default max(4M, 2 x largest batch))")
         ->check(nonEmpty("a photon count such as 4M"));
-    sub->add_option("--repeat", options->repeat, "measured runs per configuration, after one warm-up (default 3)");
+    sub->add_option("--repeat", options->repeat, "measured runs per configuration, after one warm-up (default 3)")
+        ->check(nonEmpty("an integer >= 1"));
     sub->callback([options, &run] { run = [options] { return runTune(*options); }; });
 }
 

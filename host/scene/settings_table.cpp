@@ -59,7 +59,7 @@ const Setting* findSettingByFlag(const std::string& flag) {
 // Bounds as people write them: 2^50 rather than 1125899906842624.
 static std::string formatBound(uint64_t value) {
     if (value == UINT64_MAX) return "2^64 - 1";
-    if (value >= 1024 && (value & (value - 1)) == 0) {
+    if (value >= 65536 && (value & (value - 1)) == 0) {
         int exponent = 0;
         while ((uint64_t(1) << exponent) != value) ++exponent;
         return "2^" + std::to_string(exponent);
@@ -70,7 +70,10 @@ static std::string formatBound(uint64_t value) {
 static std::string formatBound(double value) {
     char text[32];
     std::snprintf(text, sizeof text, "%g", value);
-    return text;
+    std::string result = text; // "1e+06" -> "1e6"
+    size_t exponent = result.find("e+");
+    if (exponent != std::string::npos) result.erase(exponent + 1, result[exponent + 2] == '0' ? 2 : 1);
+    return result;
 }
 
 // "[1, 2^50]", "(0, 1)", "> 0"
