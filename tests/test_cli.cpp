@@ -129,9 +129,9 @@ TEST(Cli, FailedRenderKeepsTheOldImage) {
     EXPECT_EQ(content, "a good image");
 }
 
-TEST(Cli, UnknownDeviceExitsThreeListingDevices) {
+TEST(Cli, UnknownDeviceExitsTwoListingDevices) {
     Result r = runPpmcl("render " + tinyScene() + " --device 99 -o " + (workDirectory() / "x.exr").string());
-    EXPECT_EQ(r.exitCode, 3) << r.output;
+    EXPECT_EQ(r.exitCode, 2) << r.output; // a bad flag, as README says
     EXPECT_NE(r.output.find("0: "), std::string::npos) << r.output;
 }
 
