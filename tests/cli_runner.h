@@ -43,4 +43,16 @@ inline std::string writeTestFile(const std::string& name, const std::string& con
     return path.string();
 }
 
+// A 40x30 glass sphere on a floor under a point light: renders in well under a second.
+inline const char* tinySceneText() {
+    return R"({
+      "camera": {"eye": [0,2.2,6.5], "look_at": [0,0.8,0], "fov_y": 40, "width": 40, "height": 30},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.75,0.75,0.75]}, "glass": {"type": "glass"}},
+      "shapes": [{"type": "sphere", "center": [0,1,0], "radius": 1, "material": "glass"},
+                 {"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [4,6,3], "intensity": [100,100,100]}],
+      "render": {"photons": 20000, "batch": 10000}
+    })";
+}
+
 } // namespace ppmcl::testing

@@ -10,7 +10,8 @@ static const char* const kSkipNames =
 void RenderFlags::add(CLI::App* command) {
     for (const Setting& setting : renderSettingsTable()) {
         std::string flag = setting.flag;
-        std::string help = std::string(setting.meaning) + ": " + expectedValue(setting);
+        std::string help = std::string(setting.meaning) + ": " + expectedValue(setting) +
+                           (setting.type == SettingType::Count ? " (k/M/G suffixes: 10M)" : "");
         // Stored as text, so an empty value is seen (and refused by apply), not taken for "not given".
         command->add_option_function<std::string>(
             "--" + flag, [this, flag](const std::string& text) { given[flag] = text; }, help);
