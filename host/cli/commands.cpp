@@ -1,5 +1,7 @@
 #include "cli/commands.h"
 
+#include <unistd.h>
+
 #include <iostream>
 #include <new>
 
@@ -32,7 +34,7 @@ int withOpenCl(const std::function<int()>& body) {
     try {
         return body();
     } catch (...) {
-        std::cerr << "\n";
+        if (isatty(STDERR_FILENO)) std::cerr << "\n"; // a progress line may stand unfinished there
         return reportFailure();
     }
 }

@@ -14,7 +14,7 @@ namespace ppmcl {
 // Call it inside a catch block: it rethrows the exception in flight to tell which it is.
 int reportFailure();
 
-// Runs `body`; a failure ends the progress line, then is reported as reportFailure does.
+// Runs `body`; a failure ends the progress line on a terminal, then is reported as reportFailure does.
 int withOpenCl(const std::function<int()>& body);
 
 // Refuses an empty value ("--device ''") at parse time, naming the flag and `expected`.
