@@ -7,19 +7,19 @@
 __kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes,
                           __global const Light* lights, int lightCount,
                           __global const HitPoint* hitPoints, uint hitPointCount,
-                          __global float4* irradianceSum, ulong seed, ulong sampleIndex, float rayEpsilon) {
+                          __global float4* irradianceSum, ulong seed, ulong sampleIndex) {
     uint i = get_global_id(0);
     if (i >= hitPointCount) return;
     float3 point = hitPoints[i].position.xyz;
     float3 normal = hitPoints[i].normal.xyz;
-    float3 origin = point + normal * rayEpsilon;
+    float3 origin = point + normal * hitPoints[i].position.w; /* the eye pass stored the spawn offset in w */
     Rng rng = rngCreate(seed ^ 0xD1EC7UL, sampleIndex * (ulong)hitPointCount + i);
     float3 irradiance = (float3)(0.0f);
     int unusedPrimitive;
     for (int l = 0; l < lightCount; ++l) {
         __global const Light* light = lights + l;
         /* Distance and cosine from the HitPoint itself: an offset origin would bias grazing
-         * light by rayEpsilon / height. Only the shadow ray starts from the offset. */
+         * light by offset / height. Only the shadow ray starts from the offset. */
         float3 toLight = light->position.xyz - point;
         float distance2 = dot(toLight, toLight);
         float distance = sqrt(distance2);

@@ -18,9 +18,39 @@ inline int towardGeometry(float3 d, float4 signs) {
     return signs.x * d.x >= 0.0f && signs.y * d.y >= 0.0f && signs.z * d.z >= 0.0f;
 }
 
+/* Does the ray (origin, unit direction) pass within the sphere (xyz centre, w radius)? */
+inline int rayMeetsSphere(float3 origin, float3 direction, float4 sphere) {
+    float3 toCentre = sphere.xyz - origin;
+    float along = dot(toCentre, direction);
+    float3 chord = toCentre - direction * along;
+    return dot(chord, chord) <= sphere.w * sphere.w;
+}
+
+/* Distance back from `point` along -direction to where the ray enters the sphere (0 if the
+ * sphere lies wholly behind the point's ray), computed from the sphere's centre, so every
+ * quantity is of the scene's size, not the far light's distance. */
+inline float entryDistanceBehind(float3 point, float3 direction, float4 sphere) {
+    float3 fromCentre = point - sphere.xyz;
+    float along = dot(fromCentre, direction);
+    float3 chord = fromCentre - direction * along;
+    float discriminant = sphere.w * sphere.w - dot(chord, chord);
+    return fmax(along + sqrt(fmax(discriminant, 0.0f)), 0.0f);
+}
+
+/* Is d inside cone c? For a light outside the scene sphere the test is geometric (does the
+ * photon's ray meet the cone's sphere), since d and the cone's cosine both round to 1 in a
+ * cone narrower than float's steps; elsewhere the cosine test. */
+inline int insideCone(__global const EmissionCone* cone, __global const Light* light, float3 origin, float3 d) {
+    if (light->sceneSphere.w > 0.0f) {
+        float sinMax2 = cone->oneMinusCosMax * (2.0f - cone->oneMinusCosMax);
+        return rayMeetsSphere(origin, d, (float4)(cone->centre.xyz, cone->centre.w * sqrt(sinMax2)));
+    }
+    return dot(d, cone->axis.xyz) >= cone->cosMax;
+}
+
 inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
-                       float rayEpsilon, Rng* rng, float3* origin, float3* direction, float3* flux) {
+                       Rng* rng, float3* origin, float3* direction, float3* flux) {
     float choice = rngNextFloat(rng);
     int index = lightCount - 1;
     for (int i = 0; i < lightCount - 1; ++i) {
@@ -35,7 +65,7 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
          * directions are guided toward specular shapes just as a diffuse bounce's are. */
         float3 normal = sampleUniformSphere(u1, u2);
         float3 surface = light->position.xyz + normal * light->position.w;
-        *origin = surface + normal * rayEpsilon;
+        *origin = surface + normal * sphereSpawnOffset(light->position.xyz, light->position.w, surface, normal);
 #ifdef HAS_BOUNCE_GUIDING
         float weight;
         *direction = guidedBounce(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, &weight);
@@ -48,32 +78,47 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
 #endif
     *origin = light->position.xyz;
     float4 signs = light->emissionSigns;
+    int sceneCone = light->sceneCone;
+    int end = light->firstCone + light->coneCount;
+    int chosen = sceneCone;
 #ifdef HAS_EMISSION_CONES
-    if (light->coneCount > 0) {
-        float strategy = rngNextFloat(rng);
-        int chosen = -1, end = light->firstCone + light->coneCount;
-        if (strategy >= light->uniformProbability) {
-            chosen = end - 1;
-            for (int c = light->firstCone; c < end - 1; ++c) {
-                if (strategy < cones[c].selectCdf) { chosen = c; break; }
-            }
+    float strategy = light->coneCount > 0 ? rngNextFloat(rng) : 0.0f;
+    if (strategy >= light->uniformProbability) {
+        chosen = end - 1;
+        for (int c = light->firstCone; c < end - 1; ++c) {
+            if (strategy < cones[c].selectCdf) { chosen = c; break; }
         }
-        float3 d = chosen < 0 ? mirrorTowardGeometry(sampleUniformSphere(u1, u2), signs)
-                              : sampleCone(cones[chosen].axis.xyz, cones[chosen].oneMinusCosMax, u1, u2);
-        /* Density (per steradian) of all strategies at d; the chosen cone counts even where
-         * rounding puts d a hair outside it. The flux is that of a uniform photon, P / 4 pi
-         * per steradian, over this density. */
-        float density = towardGeometry(d, signs) ? light->uniformProbability / (4.0f * PI_F * signs.w) : 0.0f;
-        for (int c = light->firstCone; c < end; ++c) {
-            if (c == chosen || dot(d, cones[c].axis.xyz) >= cones[c].cosMax) density += cones[c].density;
-        }
-        *direction = d;
-        *flux *= 1.0f / (4.0f * PI_F * density);
-        return;
     }
 #endif
-    *direction = mirrorTowardGeometry(sampleUniformSphere(u1, u2), signs);
-    *flux *= signs.w;
+    float3 d;
+    if (chosen < 0) {
+        d = mirrorTowardGeometry(sampleUniformSphere(u1, u2), signs);
+    } else {
+        float3 offAxis;
+        __global const EmissionCone* cone = cones + chosen;
+        d = sampleConeOffAxis(cone->axis.xyz, cone->oneMinusCosMax, u1, u2, &offAxis);
+        if (light->sceneSphere.w > 0.0f) {
+            /* light + distance d, written from the cone's centre: digits of the scene's size. */
+            float3 target = cone->centre.xyz + offAxis * cone->centre.w;
+            *origin = target - d * entryDistanceBehind(target, d, light->sceneSphere);
+        }
+    }
+    /* Density (per steradian) of all strategies at d; the chosen cone counts even where
+     * rounding puts d a hair outside it. The flux is that of a uniform photon, P / 4 pi per
+     * steradian, over this density. */
+    float density;
+    if (sceneCone >= 0)
+        density = chosen == sceneCone || insideCone(cones + sceneCone, light, *origin, d)
+                      ? light->uniformProbability * cones[sceneCone].density : 0.0f;
+    else
+        density = towardGeometry(d, signs) ? light->uniformProbability / (4.0f * PI_F * signs.w) : 0.0f;
+#ifdef HAS_EMISSION_CONES
+    for (int c = light->firstCone; c < end; ++c) {
+        if (c == chosen || insideCone(cones + c, light, *origin, d)) density += cones[c].density;
+    }
+#endif
+    *direction = d;
+    *flux *= density > 0.0f ? 1.0f / (4.0f * PI_F * density) : 0.0f;
 }
 
 #endif

@@ -15,7 +15,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                       __global const Material* materials, __global const Light* lights,
                       int lightCount, __global const Camera* camera,
                       __global HitPoint* hitPoints, volatile __global uint* hitPointCount,
-                      uint capacity, __global float4* emission, float rayEpsilon, int maxDepth) {
+                      uint capacity, __global float4* emission, int maxDepth) {
     int pixel = get_global_id(0);
     if (pixel >= camera->width * camera->height) return;
     int x = pixel % camera->width, y = pixel / camera->width;
@@ -35,7 +35,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
     while (stackSize > 0) {
         EyeRay ray = stack[--stackSize];
         int primitiveIndex;
-        float t = traceRay(nodes, primitives, ray.origin, ray.direction, rayEpsilon * 0.01f,
+        float t = traceRay(nodes, primitives, ray.origin, ray.direction, 0.0f,
                            NO_HIT, 0, &primitiveIndex);
 #ifdef HAS_SPHERE_LIGHTS
         /* Area lights are seen by eye rays but do not block photons or shadow rays. */
@@ -57,8 +57,8 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         if (t == NO_HIT) continue;
         __global const Primitive* primitive = primitives + primitiveIndex;
         __global const Material* material = materials + primitive->material;
-        float3 point = ray.origin + ray.direction * t;
-        float3 normal = primitiveNormal(primitive, point);
+        SurfaceHit hit = surfaceHit(primitive, ray.origin, ray.direction, t);
+        float3 point = hit.point, normal = hit.normal;
         int entering = dot(ray.direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
 
@@ -71,7 +71,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             uint index = atomic_inc(hitPointCount);
             if (index < capacity) {
                 __global HitPoint* hitPoint = hitPoints + index;
-                hitPoint->position = (float4)(point, 0.0f);
+                hitPoint->position = (float4)(point, hit.offset); /* w: the spawn offset of shadow rays */
                 hitPoint->normal = (float4)(facing, 0.0f);
                 hitPoint->weight = (float4)(weight, 0.0f);
                 hitPoint->pixel = pixel;
@@ -80,7 +80,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         }
         if (ray.depth >= maxDepth) continue;
         EyeRay reflected;
-        reflected.origin = point + facing * rayEpsilon;
+        reflected.origin = point + facing * hit.offset;
         reflected.direction = reflectDirection(ray.direction, facing);
         reflected.depth = ray.depth + 1;
 #ifdef HAS_MIRROR
@@ -100,7 +100,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             stack[stackSize++] = reflected;
         if (reflectance < 1.0f) {
             EyeRay refracted;
-            refracted.origin = point - facing * rayEpsilon;
+            refracted.origin = point - facing * hit.offset;
             refracted.direction = refractDirection(ray.direction, facing, eta, cosIncident, cosTransmitted);
             refracted.weight = ray.weight * (1.0f - reflectance) * material->color.xyz;
             refracted.depth = ray.depth + 1;

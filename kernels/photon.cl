@@ -41,24 +41,24 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
                            __global const float* kdMaxRadius2, int kdFirstLeaf,
                            __global const float* radius2Table, uint tableSize, float scheduleA,
                            float scheduleB, ulong seed, ulong firstPhoton, uint photonCount,
-                           float rayEpsilon, int maxDepth) {
+                           int maxDepth) {
     uint id = get_global_id(0);
     if (id >= photonCount) return;
     Rng rng = rngCreate(seed, firstPhoton + id);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, rayEpsilon, &rng,
+    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, &rng,
                &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
     for (int depth = 0; depth < maxDepth; ++depth) {
         int primitiveIndex;
-        float t = traceRay(nodes, primitives, origin, direction, rayEpsilon * 0.01f, NO_HIT, 0,
+        float t = traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 0,
                            &primitiveIndex);
         if (t == NO_HIT) return;
         __global const Primitive* primitive = primitives + primitiveIndex;
         __global const Material* material = materials + primitive->material;
-        float3 point = origin + direction * t;
-        float3 normal = primitiveNormal(primitive, point);
+        SurfaceHit hit = surfaceHit(primitive, origin, direction, t);
+        float3 point = hit.point, normal = hit.normal;
         int entering = dot(direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
         float3 color = material->color.xyz;
@@ -73,7 +73,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             float survival = fmax(color.x, fmax(color.y, color.z));
             if (rngNextFloat(&rng) >= survival) return;
             flux *= color / survival;
-            origin = point + facing * rayEpsilon;
+            origin = point + facing * hit.offset;
 #ifdef HAS_BOUNCE_GUIDING
             float bounceWeight;
             direction = guidedBounce(point, facing, specularSpheres, specularSphereCount, causticBoost, &rng, &bounceWeight);
@@ -87,7 +87,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
 #ifdef HAS_MIRROR
         if (material->type == MATERIAL_MIRROR) {
             flux *= color;
-            origin = point + facing * rayEpsilon;
+            origin = point + facing * hit.offset;
             direction = reflectDirection(direction, facing);
             continue;
         }
@@ -98,10 +98,10 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         float cosIncident = -dot(direction, facing), cosTransmitted;
         float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
         if (rngNextFloat(&rng) < reflectance) {
-            origin = point + facing * rayEpsilon;
+            origin = point + facing * hit.offset;
             direction = reflectDirection(direction, facing);
         } else {
-            origin = point - facing * rayEpsilon;
+            origin = point - facing * hit.offset;
             direction = refractDirection(direction, facing, eta, cosIncident, cosTransmitted);
             flux *= color;
         }

@@ -66,10 +66,11 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                           << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway
                           << (s.skips.facingAway ? " not stored)\n" : ": --no-skip=facing-away)\n");
                 EmissionGuide guide = guideEmission(scene, s.skips, s.causticBoost);
-                float wasted = 0;
-                for (const Light& l : guide.lights) wasted += l.selectProbability * (1 - l.emissionSigns.w);
+                double wasted = 0;
+                for (const Light& l : guide.lights) wasted += l.selectProbability * guide.skippedDirections(l);
                 std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("
-                          << int(100 * wasted + 0.5f) << "% of emission)\n";
+                          << int(100 * wasted + 0.5) << "% of emission"
+                          << (guide.sceneConeLights > 0 ? "; far lights emit only into the scene's cone" : "") << ")\n";
                 line(guide.causticLights > 0, "uniform emission: point lights aim extra photons at mirrors and glass (caustic guiding)");
                 for (const Light& l : guide.lights)
                     if (l.coneCount > 0)

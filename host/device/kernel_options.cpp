@@ -5,8 +5,6 @@
 
 namespace ppmcl {
 
-float rayEpsilon(const Scene& scene) { return 1e-5f * scene.extent(); }
-
 bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device) {
     return settings.doubleSums && device.fp64 && device.int64Atomics;
 }

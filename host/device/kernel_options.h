@@ -21,8 +21,4 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
 bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device);
 std::string joinKernelOptions(const std::vector<KernelOption>& options); // "-D A -D B=1 ..."
 
-// Ray offsets and minimum distances, relative to the scene's size so scaled scenes agree.
-// A kernel argument, not a -D option: scenes of every size share their programs.
-float rayEpsilon(const Scene& scene);
-
 } // namespace ppmcl

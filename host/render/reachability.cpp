@@ -4,7 +4,6 @@
 #include <cmath>
 #include <iterator>
 
-#include "device/kernel_options.h"
 
 namespace ppmcl {
 namespace {
@@ -29,13 +28,16 @@ float farthestInFront(const Primitive& p, glm::vec3 point, glm::vec3 normal) {
 } // namespace
 
 Reachability::Reachability(const Scene& scene, const Bvh& bvh)
-    : scene_(scene), bvh_(bvh), tolerance_(rayEpsilon(scene)) {}
+    : scene_(scene), bvh_(bvh) {}
 
 bool Reachability::canReceiveLight(const HitPoint& h) const {
     glm::vec3 point = vec(h.position), normal = vec(h.normal);
+    // What lies closer to the plane than the HitPoint's spawn offset (position.w, the float
+    // error of its position) is in it.
+    float tolerance = h.position.w;
     for (const Light& l : scene_.lights) {
         float radius = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;
-        if (glm::dot(vec(l.position) - point, normal) + radius > tolerance_) return true;
+        if (glm::dot(vec(l.position) - point, normal) + radius > tolerance) return true;
     }
     // Depth-first over the BVH (left child follows its parent, `next` is the right child),
     // pruning every box that lies wholly behind the plane.
@@ -43,10 +45,10 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
     if (!bvh_.nodes.empty()) stack[size++] = 0;
     while (size > 0) {
         const BvhNode& node = bvh_.nodes[stack[--size]];
-        if (farthestInFront(node.lo, node.hi, point, normal) <= tolerance_) continue;
+        if (farthestInFront(node.lo, node.hi, point, normal) <= tolerance) continue;
         if (node.count > 0) {
             for (int i = node.next; i < node.next + node.count; ++i)
-                if (farthestInFront(bvh_.primitives[i], point, normal) > tolerance_) return true;
+                if (farthestInFront(bvh_.primitives[i], point, normal) > tolerance) return true;
             continue;
         }
         int index = int(&node - bvh_.nodes.data());

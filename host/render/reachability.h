@@ -15,14 +15,13 @@ public:
     // `bvh` is the scene's (its primitive order is the one searched); both must outlive this.
     Reachability(const Scene& scene, const Bvh& bvh);
 
-    // Conservative: true unless nothing lies more than the tolerance in front of the plane
-    // through the HitPoint's position with its normal.
+    // Conservative: true unless nothing lies more than the HitPoint's spawn offset (its
+    // position.w) in front of the plane through its position with its normal.
     bool canReceiveLight(const HitPoint& hitPoint) const;
 
 private:
     const Scene& scene_;
     const Bvh& bvh_;
-    float tolerance_; // the ray epsilon: what lies closer to the plane than that is in it
 };
 
 } // namespace ppmcl

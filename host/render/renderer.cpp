@@ -75,7 +75,7 @@ void Renderer::eyePass() {
         cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
         setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
-                     camera_, hitPoints, counter, capacity, emission, rayEpsilon(scene_), cl_int(settings_.maxDepth));
+                     camera_, hitPoints, counter, capacity, emission, cl_int(settings_.maxDepth));
         enqueueKernel(queue, eyeKernel_, pixels, settings_.workGroupSize);
         queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
@@ -138,8 +138,7 @@ void Renderer::refitTree() {
 void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
         setKernelArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
-                     cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_),
-                     rayEpsilon(scene_));
+                     cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
         enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size(), settings_.workGroupSize);
         ++directSamples_;
     }
@@ -176,7 +175,7 @@ uint64_t Renderer::step(uint64_t photons) {
                      emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
-                     cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
+                     cl_ulong(photonsEmitted_), cl_uint(photons), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
         // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
         // (double, or compensated float pairs where the device has no fp64) so 10^9 small

@@ -38,7 +38,31 @@ float halfSpaceSigns(const Light& light, const Bounds& geometry, float signs[3])
     return fraction;
 }
 
+// The cone of directions from `position` toward a sphere, its 1 - cos computed without
+// cancellation (a far sphere's is under float's epsilon).
+EmissionCone coneToward(glm::dvec3 position, const Sphere& s) {
+    glm::dvec3 toCentre = s.centre - position;
+    double distance = glm::length(toCentre);
+    double sin2 = (s.radius / distance) * (s.radius / distance);
+    double oneMinusCos = sin2 / (1 + std::sqrt(1 - sin2));
+    EmissionCone cone{};
+    glm::dvec3 axis = toCentre / distance;
+    cone.axis = float4{float(axis.x), float(axis.y), float(axis.z), 0};
+    cone.centre = float4{float(s.centre.x), float(s.centre.y), float(s.centre.z), float(distance)};
+    cone.oneMinusCosMax = float(oneMinusCos);
+    cone.cosMax = float(1 - oneMinusCos);
+    return cone;
+}
+
+// The solid angle of the cone the kernel samples: that of the float 1 - cos.
+double solidAngle(const EmissionCone& cone) { return 2 * M_PI * double(cone.oneMinusCosMax); }
+
 } // namespace
+
+double EmissionGuide::skippedDirections(const Light& light) const {
+    if (light.sceneCone >= 0) return 1 - solidAngle(cones[size_t(light.sceneCone)]) / (4 * M_PI);
+    return 1 - light.emissionSigns.w;
+}
 
 EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticBoost) {
     EmissionGuide guide;
@@ -48,39 +72,52 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
     std::vector<Sphere> specular = skips.causticGuiding && causticBoost > 1 ? specularSpheres(scene) : std::vector<Sphere>{};
     for (const Sphere& s : specular)
         guide.specularSpheres.push_back(float4{float(s.centre.x), float(s.centre.y), float(s.centre.z), float(s.radius)});
+    // The bounding sphere of all geometry, a little enlarged so that float rounding of its
+    // centre and radius cannot cut a corner off the box.
+    Sphere bounding{glm::dvec3(geometry.lo + geometry.hi) * 0.5, glm::length(glm::dvec3(geometry.hi - geometry.lo)) * 0.5 * (1 + 1e-5)};
     for (Light& light : guide.lights) {
         float signs[3] = {0, 0, 0}, fraction = 1;
         if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty()) fraction = halfSpaceSigns(light, geometry, signs);
         light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
+        light.sceneSphere = float4{0, 0, 0, 0};
+        light.sceneCone = -1;
         light.uniformProbability = 1;
-        light.firstCone = int(guide.cones.size());
         light.coneCount = 0;
+        glm::dvec3 position(light.position.x, light.position.y, light.position.z);
+        double allowedSolidAngle = 4 * M_PI * fraction;
+        if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty() && bounding.radius > 0 &&
+            glm::length(position - bounding.centre) > bounding.radius * (1 + 1e-6)) {
+            // Outside every piece of geometry's bounding sphere: nothing lies between the light
+            // and the sphere, so photons may start where they enter it (emission.h), and where
+            // the sphere looks smaller than the guided half-spaces, only its cone is sampled
+            // (a sun 1e6 m away sees the scene in 1e-12 sr, not in an eighth of the sphere).
+            light.sceneSphere = float4{float(bounding.centre.x), float(bounding.centre.y), float(bounding.centre.z), float(bounding.radius)};
+            EmissionCone cone = coneToward(position, bounding);
+            if (solidAngle(cone) < allowedSolidAngle) {
+                cone.density = float(1 / solidAngle(cone));
+                allowedSolidAngle = solidAngle(cone);
+                light.sceneCone = int(guide.cones.size());
+                light.emissionSigns = float4{0, 0, 0, 1};
+                guide.cones.push_back(cone);
+                guide.sceneConeLights += 1;
+            }
+        }
+        light.firstCone = int(guide.cones.size());
         if (light.type != LIGHT_POINT || specular.empty()) continue;
 
-        glm::dvec3 position(light.position.x, light.position.y, light.position.z);
         std::vector<EmissionCone> cones;
         std::vector<double> solidAngles;
         double totalSolidAngle = 0;
         bool inside = false;
         for (const Sphere& s : specular) {
-            glm::dvec3 toCentre = s.centre - position;
-            double distance = glm::length(toCentre);
-            if (distance <= s.radius * (1 + 1e-6)) { inside = true; break; }
-            double sin2 = (s.radius / distance) * (s.radius / distance);
-            double oneMinusCos = sin2 / (1 + std::sqrt(1 - sin2));
-            EmissionCone cone{};
-            glm::dvec3 axis = toCentre / distance;
-            cone.axis = float4{float(axis.x), float(axis.y), float(axis.z), 0};
-            cone.oneMinusCosMax = float(oneMinusCos);
-            cone.cosMax = float(1 - oneMinusCos);
-            // The solid angle of the cone the kernel samples: that of the float 1 - cos.
-            solidAngles.push_back(2 * M_PI * double(cone.oneMinusCosMax));
+            if (glm::length(s.centre - position) <= s.radius * (1 + 1e-6)) { inside = true; break; }
+            cones.push_back(coneToward(position, s));
+            solidAngles.push_back(solidAngle(cones.back()));
             totalSolidAngle += solidAngles.back();
-            cones.push_back(cone);
         }
         // A light inside a specular shape's bounds, or cones covering half of what the light
         // sees anyway, would gain nothing: the uniform directions already find the shapes.
-        double allowedSolidAngle = 4 * M_PI * fraction, coneFraction = totalSolidAngle / allowedSolidAngle;
+        double coneFraction = totalSolidAngle / allowedSolidAngle;
         if (inside || coneFraction >= 0.5) continue;
         // The share s of photons sent into the cones makes their density causticBoost (K)
         // times that of the other directions: s / (1 - s) = (K - 1) f, f the cones' part of the

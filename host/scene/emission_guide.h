@@ -1,5 +1,7 @@
 // Emission guided by the scene: photons leave point lights only where they can count.
-//  - guiding: a light outside the box of all geometry along an axis emits only toward it;
+//  - guiding: a light outside the box of all geometry along an axis emits only toward it,
+//    and one outside the box's bounding sphere only into the cone of that sphere when that is
+//    smaller (and its photons start where they enter the sphere: far lights stay exact);
 //  - caustic guiding: a share of each point light's photons goes into cones around the
 //    bounding spheres of mirror and glass shapes (Jensen's projection maps), where caustics
 //    start. Every photon is weighted by the density of all strategies (EmissionCone), so the
@@ -18,10 +20,13 @@ struct EmissionGuide {
     std::vector<Light> lights;
     std::vector<EmissionCone> cones; // [light.firstCone, + coneCount) belong to each light
     int causticLights = 0;           // point lights that got cones
+    int sceneConeLights = 0;         // point lights that emit only into the scene's cone
     // Bounding spheres (centre, w = radius) of the mirror and glass shapes, toward which
     // diffuse bounces are guided; empty without caustic guiding.
     std::vector<float4> specularSpheres;
     bool guidesBounces() const { return !specularSpheres.empty(); }
+    // The share of a light's directions that guiding never samples (they miss all geometry).
+    double skippedDirections(const Light& light) const;
 };
 
 // Cones past this count per light (and per bounce) are merged into one around all specular shapes.

@@ -111,6 +111,8 @@ void finalizeScene(Scene& scene) {
     scene.boundsHi = bounds.hi;
     for (Light& light : scene.lights) {
         light.emissionSigns = float4{0, 0, 0, 1};
+        light.sceneSphere = float4{0, 0, 0, 0};
+        light.sceneCone = -1;
         light.uniformProbability = 1;
         light.coneCount = 0;
     }

@@ -67,6 +67,55 @@ INLINE float3 primitiveNormal(GLOBAL const Primitive* primitive, float3 point) {
     return normalize(cross(XYZ(primitive->edge1), XYZ(primitive->edge2)));
 }
 
+/* Spawn offsets (after pbrt-v4's error bounds, section 6.8): a new ray leaves a surface from
+ * its hit point moved along the normal by a bound on that point's float error, so the offset
+ * follows the magnitudes at the hit point, never the size of the whole scene (a 1e5 wall
+ * sphere or a kilometre floor must not push every ray metres off a 1 cm ball). The bound is
+ * 2^-21 (8 ulps, a few roundings with margin) of the magnitudes the refined point is computed
+ * from; SPAWN_MIN_OFFSET keeps it non-zero for a surface through the origin. */
+#define SPAWN_RELATIVE_ERROR 4.76837158203125e-7f
+#define SPAWN_MIN_OFFSET 1e-30f
+
+INLINE float3 absolute3(float3 v) { return MAKE_FLOAT3(fabs(v.x), fabs(v.y), fabs(v.z)); }
+
+/* Point on a sphere: the refined point is centre + (point - centre) r / |point - centre|. */
+INLINE float sphereSpawnOffset(float3 centre, float radius, float3 point, float3 normal) {
+    float3 magnitude = absolute3(point) + absolute3(centre) + MAKE_FLOAT3(radius, radius, radius);
+    return fmax(SPAWN_RELATIVE_ERROR * dot(absolute3(normal), magnitude), SPAWN_MIN_OFFSET);
+}
+
+/* Where a ray met a primitive, moved back onto its surface (the point origin + t direction
+ * carries the error of t, which grows with the ray's length), with the outward geometric
+ * normal and the spawn offset that clears the refined point's error. */
+typedef struct {
+    float3 point;
+    float3 normal;
+    float offset;
+} SurfaceHit;
+
+INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
+    SurfaceHit hit;
+    float3 point = origin + direction * t;
+    float3 anchor = XYZ(primitive->a);
+    if (primitive->type == PRIMITIVE_SPHERE) {
+        float radius = primitive->a.w;
+        float3 fromCentre = point - anchor;
+        float distance = length(fromCentre);
+        hit.normal = distance > 0.0f ? fromCentre / distance : -direction;
+        hit.point = anchor + hit.normal * radius;
+        hit.offset = sphereSpawnOffset(anchor, radius, hit.point, hit.normal);
+        return hit;
+    }
+    hit.normal = primitiveNormal(primitive, point);
+    hit.point = point - hit.normal * dot(point - anchor, hit.normal);
+    /* The plane through the corner with the float normal tilts by about one rounding of the
+     * normal: that error grows with the distance from the corner. */
+    float3 magnitude = absolute3(hit.point) + absolute3(anchor);
+    hit.offset = fmax(SPAWN_RELATIVE_ERROR * (dot(absolute3(hit.normal), magnitude) + length(hit.point - anchor)),
+                      SPAWN_MIN_OFFSET);
+    return hit;
+}
+
 /* Slab test; returns the entry distance or NO_HIT. Infinite inverse components from axis
  * aligned rays are handled by IEEE arithmetic. */
 INLINE float intersectBox(const GLOBAL float* lo, const GLOBAL float* hi, float3 origin,

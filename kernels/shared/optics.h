@@ -66,14 +66,23 @@ INLINE float coneOneMinusCos(float sinMax2) { return sinMax2 / (1.0f + sqrt(fmax
 /* Uniform direction in the cone around axis with 1 - cos(half-angle) = oneMinusCosMax;
  * pdf 1 / (2 pi oneMinusCosMax). sin theta comes from 1 - cos theta, not from cos theta, so
  * narrow cones keep their shape. */
-INLINE float3 sampleCone(float3 axis, float oneMinusCosMax, float u1, float u2) {
+/* sampleCone that also returns direction - axis, computed from sin and 1 - cos rather than
+ * by subtracting two unit vectors: in a cone narrower than float's steps between unit vectors
+ * (a far light aimed at the scene) the direction itself rounds to a few values, but this
+ * offset keeps every digit, so a far light can place where its photon lands. */
+INLINE float3 sampleConeOffAxis(float3 axis, float oneMinusCosMax, float u1, float u2, float3* offAxis) {
     float oneMinusCos = u1 * oneMinusCosMax;
     float sinTheta = sqrt(fmax(0.0f, oneMinusCos * (2.0f - oneMinusCos)));
     float phi = 2.0f * PI_F * u2;
     float3 tangent, bitangent;
     orthonormalBasis(axis, &tangent, &bitangent);
-    return normalize(tangent * (sinTheta * cos(phi)) + bitangent * (sinTheta * sin(phi)) +
-                     axis * (1.0f - oneMinusCos));
+    *offAxis = tangent * (sinTheta * cos(phi)) + bitangent * (sinTheta * sin(phi)) - axis * oneMinusCos;
+    return normalize(axis + *offAxis);
+}
+
+INLINE float3 sampleCone(float3 axis, float oneMinusCosMax, float u1, float u2) {
+    float3 unusedOffAxis;
+    return sampleConeOffAxis(axis, oneMinusCosMax, u1, u2, &unusedOffAxis);
 }
 
 /* PCG32 (O'Neill 2014) seeded by a SplitMix64 hash of (seed, stream), so photon i of a render

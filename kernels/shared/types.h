@@ -44,6 +44,12 @@ typedef struct {
      * it free; w = the fraction of the sphere of directions left (2^-axes), by which the flux
      * is scaled so the estimate stays unbiased. (0, 0, 0, 1): no guiding. */
     float4 emissionSigns;
+    /* A point light outside the bounding sphere of all geometry (xyz centre, w radius; w = 0
+     * otherwise): its cone-sampled photons start where their ray enters that sphere, placed
+     * from the sampled offset off the cone's axis rather than from the far light's position,
+     * whose float coordinates could not aim a photon within a scene a million times smaller
+     * than its distance. */
+    float4 sceneSphere;
     int type;
     float selectCdf; /* lights are chosen for emission in proportion to power */
     float selectProbability;
@@ -53,7 +59,10 @@ typedef struct {
     float uniformProbability;
     int firstCone;
     int coneCount;
-    int unused0, unused1;
+    /* Where the light sees the whole scene in a cone smaller than its guided half-spaces: the
+     * index of that cone (uniform in it replaces the uniform strategy), else -1. */
+    int sceneCone;
+    int unused0;
 } Light;
 
 /* A cone of directions from a point light around the bounding sphere of a specular shape,
@@ -62,6 +71,7 @@ typedef struct {
  * balance heuristic), so any choice of cones and probabilities leaves the image unbiased. */
 typedef struct {
     float4 axis;           /* unit vector from the light to the sphere's centre */
+    float4 centre;         /* the sphere's centre; w = its distance from the light */
     float oneMinusCosMax;  /* 1 - cos(half-angle), computed in double: small cones need it */
     float cosMax;
     float selectCdf;       /* cumulative over the light's strategies, uniform first */
