@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <tuple>
@@ -49,6 +50,7 @@ void Renderer::begin() {
     materials_ = upload("materials", scene_.materials);
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
+    powerUnit_ = guide.powerUnit;
     emissionCones_ = upload("emission cones", guide.cones);
     specularSphereCount_ = int(guide.specularSpheres.size());
     specularSpheres_ = upload("specular bounding spheres", guide.specularSpheres);
@@ -197,7 +199,10 @@ uint64_t Renderer::step(uint64_t photons) {
 
 Image Renderer::snapshot() const {
     Image image(scene_.camera.width, scene_.camera.height);
-    std::copy(emission_.begin(), emission_.end(), image.rgb.begin());
+    // Summed in double in the device's units (those of the brightest light, EmissionGuide::
+    // powerUnit), then converted once; a pixel beyond float's range is held at its largest
+    // value, never Inf.
+    std::vector<double> sum(emission_.begin(), emission_.end());
     std::vector<float4> irradiance;
     if (settings_.direct == DirectLight::Rays && !hitPoints_.empty()) {
         irradiance.resize(hitPoints_.size());
@@ -231,11 +236,12 @@ Image Renderer::snapshot() const {
         }
         if (!irradiance.empty())
             radiance += glm::dvec3(irradiance[i].x, irradiance[i].y, irradiance[i].z) / double(directSamples_);
-        float* pixel = &image.rgb[size_t(h.pixel) * 3];
-        pixel[0] += float(h.weight.x * radiance.x);
-        pixel[1] += float(h.weight.y * radiance.y);
-        pixel[2] += float(h.weight.z * radiance.z);
+        double* pixel = &sum[size_t(h.pixel) * 3];
+        pixel[0] += h.weight.x * radiance.x;
+        pixel[1] += h.weight.y * radiance.y;
+        pixel[2] += h.weight.z * radiance.z;
     }
+    for (size_t i = 0; i < sum.size(); ++i) image.rgb[i] = float(std::min(sum[i] * powerUnit_, double(FLT_MAX)));
     return image;
 }
 

@@ -78,6 +78,7 @@ private:
     mutable std::vector<HitPointState> states_;
     mutable bool statesStale_ = false;
     std::vector<float> emission_;             // per pixel, RGB, lights seen by eye paths
+    double powerUnit_ = 1;                    // W per device power unit (EmissionGuide::powerUnit)
     int directSamples_ = 0;
 
     cl::Buffer primitives_, bvhNodes_, materials_, lights_, emissionCones_, specularSpheres_, camera_;

@@ -1,5 +1,6 @@
 #include "scene/emission_guide.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ppmcl {
@@ -67,6 +68,15 @@ double EmissionGuide::skippedDirections(const Light& light) const {
 EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double causticBoost) {
     EmissionGuide guide;
     guide.lights = scene.lights;
+    double brightest = 0;
+    for (const Light& light : guide.lights)
+        brightest = std::max({brightest, double(light.power.x), double(light.power.y), double(light.power.z)});
+    guide.powerUnit = brightest > 0 ? brightest : 1;
+    for (Light& light : guide.lights) {
+        auto scaled = [&](float4 v) { return float4{float(v.x / guide.powerUnit), float(v.y / guide.powerUnit), float(v.z / guide.powerUnit), v.w}; };
+        light.power = scaled(light.power);
+        light.radiance = scaled(light.radiance);
+    }
     Bounds geometry;
     for (const Primitive& p : scene.primitives) geometry.grow(primitiveBounds(p));
     std::vector<Sphere> specular = skips.causticGuiding && causticBoost > 1 ? specularSpheres(scene) : std::vector<Sphere>{};

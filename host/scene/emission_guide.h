@@ -17,7 +17,11 @@
 namespace ppmcl {
 
 struct EmissionGuide {
+    // The lights in units of the brightest light's power (largest component), powerUnit W:
+    // photon fluxes and their sums stay near 1 on the device whether a scene's lights give
+    // milliwatts or 1e37 W; the renderer multiplies the image by powerUnit in double.
     std::vector<Light> lights;
+    double powerUnit = 1;
     std::vector<EmissionCone> cones; // [light.firstCone, + coneCount) belong to each light
     int causticLights = 0;           // point lights that got cones
     int sceneConeLights = 0;         // point lights that emit only into the scene's cone

@@ -1,11 +1,59 @@
 // OBJ meshes through tinyobjloader: triangulated, scaled, translated, flat-shaded.
 #include <tiny_obj_loader.h>
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
 
 #include "scene/scene_loader.h"
 
 namespace ppmcl {
+namespace {
+
+// tinyobjloader reads "nan", "inf" and "0x10" as 0 and wraps a face index past 2^63 into the
+// last vertex, without a word. So the lines it uses (v and f) are checked here first, strictly:
+// every vertex coordinate a finite decimal number, every face index an integer naming a vertex
+// defined above it (negative: counted back from the last one).
+void checkObjNumbers(const std::string& file, const std::function<void(const std::string&)>& fail) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) fail("cannot open the file");
+    std::string line, token;
+    long long vertices = 0;
+    for (long long number = 1; std::getline(in, line); ++number) {
+        std::istringstream words(line);
+        std::string keyword;
+        words >> keyword;
+        if (keyword != "v" && keyword != "f") continue;
+        auto where = [&](const std::string& what) { fail("line " + std::to_string(number) + ": " + what); };
+        int count = 0;
+        while (words >> token) {
+            if (token[0] == '#') break;
+            ++count;
+            if (keyword == "v") {
+                double x = 0;
+                auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), x);
+                if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(x))
+                    where("vertex coordinate \"" + token + "\": expected a finite decimal number");
+                continue;
+            }
+            std::string index = token.substr(0, token.find('/'));
+            long long i = 0;
+            auto [end, error] = std::from_chars(index.data(), index.data() + index.size(), i);
+            if (error != std::errc() || end != index.data() + index.size() || i == 0 || i > vertices || i < -vertices)
+                where("face index \"" + index + "\": expected a vertex number in 1.." + std::to_string(vertices) +
+                      " (or -1..-" + std::to_string(vertices) + ")");
+        }
+        if (keyword == "v") {
+            if (count < 3) where("a vertex needs 3 coordinates");
+            ++vertices;
+        }
+    }
+}
+
+} // namespace
 
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
               glm::vec3 scale, glm::vec3 translate) {
@@ -13,6 +61,7 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
     };
     if (!std::filesystem::is_regular_file(file)) fail("no such file; expected an OBJ mesh");
+    checkObjNumbers(file, fail);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.mtl_search_path = ""; // materials come from the scene file, not from .mtl files
@@ -30,8 +79,8 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
                 size_t first = 3 * size_t(index);
                 if (index < 0 || first + 2 >= positions.size()) fail("a face refers to a missing vertex");
                 v[k] = glm::vec3(positions[first], positions[first + 1], positions[first + 2]) * scale + translate;
-                if (!std::isfinite(v[k].x) || !std::isfinite(v[k].y) || !std::isfinite(v[k].z))
-                    fail("a vertex is not a finite number");
+                if (!(std::fmax(std::fabs(v[k].x), std::fmax(std::fabs(v[k].y), std::fabs(v[k].z))) <= kMaxCoordinate))
+                    fail("a vertex lies beyond +-1e15 after scale and translate (squared distances would overflow float)");
             }
             glm::vec3 e1 = v[1] - v[0], e2 = v[2] - v[0];
             // Zero-area triangles can never be hit and have no normal: leave them out.

@@ -13,6 +13,21 @@ namespace {
 
 using nlohmann::json;
 
+// The range float rendering supports: squared distances of kMaxCoordinate stay finite, and a
+// length must span 2^7 float steps of the coordinates where it sits.
+constexpr double kMinLength = 1e-18, kMinRelativeLength = 0x1p-16;
+// Powers, intensities and radiances stay below float's largest value with a margin (the
+// renderer rescales them to the brightest light, so no photon sum comes near it).
+constexpr double kMaxPower = 1e37;
+
+float maxMagnitude(glm::vec3 v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
+
+std::string beyondRange(const char* what) {
+    std::ostringstream text;
+    text << what << " within +-" << kMaxCoordinate << " (beyond it, squared distances overflow float)";
+    return text.str();
+}
+
 std::string describe(const json& value) {
     std::string text = value.dump();
     return text.size() > 60 ? text.substr(0, 57) + "..." : text;
@@ -92,11 +107,44 @@ public:
         }
         return v;
     }
+    // A position: beyond kMaxCoordinate, squared distances overflow float.
+    glm::vec3 point() const {
+        glm::vec3 v = vec3();
+        if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("coordinates"));
+        return v;
+    }
+    // A direction or edge: non-zero, and short enough for its square to stay finite.
+    glm::vec3 vector() const {
+        glm::vec3 v = vec3();
+        if (v == glm::vec3(0)) fail("a non-zero vector");
+        if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("components"));
+        return v;
+    }
+    // A length at `anchor`: float can represent it there only if it spans many float steps
+    // of the anchor's coordinates (a 1e-19 sphere at 1 m is a point, and its area underflows).
+    double length(glm::vec3 anchor) const {
+        double x = positive();
+        if (x > kMaxCoordinate) fail(beyondRange("a length"));
+        requireRepresentable(x, anchor);
+        return x;
+    }
+    void requireRepresentable(double x, glm::vec3 anchor) const {
+        double least = std::max(kMinLength, kMinRelativeLength * maxMagnitude(anchor));
+        if (x < least) {
+            std::ostringstream why;
+            why << "a length of at least " << least << " here (float positions near " << maxMagnitude(anchor)
+                << " are " << maxMagnitude(anchor) * 0x1p-23 << " apart; use a point light for a tiny emitter)";
+            fail(why.str());
+        }
+    }
     glm::vec3 color(double hi) const { // each component in [0, hi]
         glm::vec3 c = vec3();
         for (int i = 0; i < 3; ++i)
-            if (c[i] < 0 || c[i] > hi)
-                fail(std::isinf(hi) ? "3 components >= 0" : "3 components in [0, " + std::to_string(int(hi)) + "]");
+            if (c[i] < 0 || c[i] > hi) {
+                std::ostringstream range;
+                range << "3 components in [0, " << hi << "]";
+                fail(range.str());
+            }
         return c;
     }
     std::string string() const {
@@ -113,24 +161,29 @@ private:
 
 float4 toFloat4(glm::vec3 v, float w = 0) { return float4{v.x, v.y, v.z, w}; }
 
+glm::dvec3 unit(glm::vec3 v) { return glm::normalize(glm::dvec3(v) / double(maxMagnitude(v))); }
+
+// sin of the angle between two non-zero vectors, in double from unit vectors, so that huge
+// or tiny components neither overflow nor underflow the cross product.
+double sineBetween(glm::vec3 a, glm::vec3 b) { return glm::length(glm::cross(unit(a), unit(b))); }
+
 void parseCamera(const Field& camera, CameraSpec& spec) {
     camera.requireObject({"eye", "look_at", "up", "fov_y", "width", "height"});
     for (const char* key : {"eye", "look_at", "fov_y"})
         if (!camera.has(key)) camera.failMissing(key, key == std::string("fov_y") ? "a number in (0, 180)" : "an array of 3 numbers");
-    spec.eye = camera["eye"].vec3();
-    spec.lookAt = camera["look_at"].vec3();
-    if (camera.has("up")) spec.up = camera["up"].vec3();
+    spec.eye = camera["eye"].point();
+    spec.lookAt = camera["look_at"].point();
+    if (camera.has("up")) spec.up = camera["up"].vector();
     spec.fovY = float(camera["fov_y"].number(0, 180, true, true));
     if (camera.has("width")) spec.width = int(camera["width"].count(1, 16384));
     if (camera.has("height")) spec.height = int(camera["height"].count(1, 16384));
     if (uint64_t(spec.width) * uint64_t(spec.height) > 64ull << 20)
         camera["width"].fail("width * height at most 67108864 pixels");
+    // Relative to the points' own size, so a scene in micrometres has a camera too.
     glm::vec3 forward = spec.lookAt - spec.eye;
-    if (glm::length(forward) <= 1e-6f * std::max(1.0f, glm::length(spec.eye)))
-        camera["look_at"].fail("a point different from camera.eye");
-    if (glm::length(spec.up) == 0) camera["up"].fail("a non-zero vector");
-    float sine = glm::length(glm::cross(glm::normalize(forward), glm::normalize(spec.up)));
-    if (sine < 1e-4f) camera["up"].fail("a vector not parallel to the view direction");
+    if (!(maxMagnitude(forward) > kMinRelativeLength * std::max(maxMagnitude(spec.eye), maxMagnitude(spec.lookAt))))
+        camera["look_at"].fail("a point different from camera.eye (farther from it than 2^-16 of their coordinates)");
+    if (sineBetween(forward, spec.up) < 1e-4) camera["up"].fail("a vector not parallel to the view direction");
 }
 
 void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index) {
@@ -183,34 +236,35 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
             if (!s.has("center")) s.failMissing("center", "an array of 3 numbers");
             if (!s.has("radius")) s.failMissing("radius", "a number > 0");
             p.type = PRIMITIVE_SPHERE;
-            p.a = toFloat4(s["center"].vec3(), float(s["radius"].positive()));
+            glm::vec3 centre = s["center"].point();
+            p.a = toFloat4(centre, float(s["radius"].length(centre)));
             scene.primitives.push_back(p);
         } else if (type == "quad") {
             s.requireObject({"type", "corner", "edge1", "edge2", "material"});
             for (const char* key : {"corner", "edge1", "edge2"})
                 if (!s.has(key)) s.failMissing(key, "an array of 3 numbers");
-            glm::vec3 e1 = s["edge1"].vec3(), e2 = s["edge2"].vec3();
-            if (glm::length(e1) == 0) s["edge1"].fail("a non-zero edge");
-            if (glm::length(e2) == 0) s["edge2"].fail("a non-zero edge");
-            float area = glm::length(glm::cross(e1, e2));
-            if (!(area > 1e-6f * glm::length(e1) * glm::length(e2)))
-                s["edge2"].fail("an edge not parallel to edge1 (the quad is degenerate)");
+            glm::vec3 corner = s["corner"].point();
+            glm::vec3 e1 = s["edge1"].vector(), e2 = s["edge2"].vector();
+            s["edge1"].requireRepresentable(glm::length(glm::dvec3(e1)), corner);
+            s["edge2"].requireRepresentable(glm::length(glm::dvec3(e2)), corner);
+            if (sineBetween(e1, e2) < 1e-6) s["edge2"].fail("an edge not parallel to edge1 (the quad is degenerate)");
             p.type = PRIMITIVE_QUAD;
-            p.a = toFloat4(s["corner"].vec3());
+            p.a = toFloat4(corner);
             p.edge1 = toFloat4(e1);
             p.edge2 = toFloat4(e2);
             scene.primitives.push_back(p);
         } else if (type == "mesh") {
             s.requireObject({"type", "file", "material", "translate", "scale"});
             if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
-            glm::vec3 translate = s.has("translate") ? s["translate"].vec3() : glm::vec3(0);
+            glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
             glm::vec3 scale(1);
             if (s.has("scale")) {
                 if (s["scale"].value().is_array()) {
                     scale = s["scale"].vec3();
-                    if (scale.x <= 0 || scale.y <= 0 || scale.z <= 0) s["scale"].fail("3 numbers > 0");
+                    if (!(scale.x > 0 && scale.y > 0 && scale.z > 0 && maxMagnitude(scale) <= kMaxCoordinate))
+                        s["scale"].fail("3 numbers in (0, 1e15]");
                 } else {
-                    scale = glm::vec3(float(s["scale"].positive()));
+                    scale = glm::vec3(float(s["scale"].number(0, kMaxCoordinate, true, false)));
                 }
             }
             std::filesystem::path file = s["file"].string();
@@ -235,9 +289,9 @@ void parseLights(const Field& lights, Scene& scene) {
             l.requireObject({"type", "position", "intensity"});
             if (!l.has("position")) l.failMissing("position", "an array of 3 numbers");
             if (!l.has("intensity")) l.failMissing("intensity", "3 components >= 0 (W/sr)");
-            glm::vec3 intensity = l["intensity"].color(INFINITY);
+            glm::vec3 intensity = l["intensity"].color(kMaxPower / (4 * M_PI));
             light.type = LIGHT_POINT;
-            light.position = toFloat4(l["position"].vec3());
+            light.position = toFloat4(l["position"].point());
             light.power = toFloat4(intensity * float(4 * M_PI));
             light.radiance = toFloat4(intensity);
         } else if (type == "sphere") {
@@ -245,13 +299,21 @@ void parseLights(const Field& lights, Scene& scene) {
             if (!l.has("center")) l.failMissing("center", "an array of 3 numbers");
             if (!l.has("radius")) l.failMissing("radius", "a number > 0");
             if (!l.has("power")) l.failMissing("power", "3 components >= 0 (W)");
-            float radius = float(l["radius"].positive());
-            glm::vec3 power = l["power"].color(INFINITY);
+            glm::vec3 centre = l["center"].point();
+            float radius = float(l["radius"].length(centre));
+            glm::vec3 power = l["power"].color(kMaxPower);
             light.type = LIGHT_SPHERE;
-            light.position = toFloat4(l["center"].vec3(), radius);
+            light.position = toFloat4(centre, radius);
             light.power = toFloat4(power);
             // A Lambertian emitter of area A and power P has radiance P / (pi A).
-            light.radiance = toFloat4(power / float(M_PI * 4 * M_PI * double(radius) * radius));
+            glm::dvec3 radiance = glm::dvec3(power) / (M_PI * 4 * M_PI * double(radius) * radius);
+            if (std::max({radiance.x, radiance.y, radiance.z}) > kMaxPower) {
+                std::ostringstream why;
+                why << "a larger radius: power / (4 pi^2 radius^2) = " << std::max({radiance.x, radiance.y, radiance.z})
+                    << " W/(m^2 sr) is beyond float's range (or use a point light)";
+                l["radius"].fail(why.str());
+            }
+            light.radiance = toFloat4(glm::vec3(radiance));
         } else {
             l["type"].fail("\"point\" or \"sphere\"");
         }

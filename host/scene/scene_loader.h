@@ -10,6 +10,9 @@ namespace ppmcl {
 Scene loadScene(const std::string& path);
 Scene parseScene(const std::string& text, const std::string& path);
 
+// The largest coordinate a scene may hold: squared distances of it stay finite in float.
+constexpr double kMaxCoordinate = 1e15;
+
 // Triangles of an OBJ mesh, scaled then translated, appended to scene.primitives.
 // Throws SceneError naming meshField and the mesh file.
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField,

@@ -39,10 +39,12 @@ INLINE float intersectParallelogram(float3 corner, float3 edge1, float3 edge2, i
     float3 s = origin - corner;
     float u = dot(s, p) * inverse;
     if (u < 0.0f || u > 1.0f) return NO_HIT;
-    float3 q = cross(s, edge1);
-    float v = dot(direction, q) * inverse;
+    /* q scaled by 1 / determinant before the last dot: edge2 . q is a product of three
+     * lengths, which overflows float for a quad 1e13 across; q / determinant is of order 1. */
+    float3 q = cross(s, edge1) * inverse;
+    float v = dot(direction, q);
     if (v < 0.0f || (triangle ? u + v > 1.0f : v > 1.0f)) return NO_HIT;
-    float t = dot(edge2, q) * inverse;
+    float t = dot(edge2, q);
     return (t > tMin && t < tMax) ? t : NO_HIT;
 }
 
