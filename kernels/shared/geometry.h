@@ -108,12 +108,22 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
         hit.offset = sphereSpawnOffset(anchor, radius, hit.point, hit.normal);
         return hit;
     }
-    hit.normal = primitiveNormal(primitive, point);
+    float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2);
+    float3 area = cross(edge1, edge2);
+    float areaLength = length(area);
+    hit.normal = area / areaLength;
     hit.point = point - hit.normal * dot(point - anchor, hit.normal);
-    /* The plane through the corner with the float normal tilts by about one rounding of the
-     * normal: that error grows with the distance from the corner. */
+    /* The plane through the corner with the float normal tilts by the normal's rounding, an
+     * error that grows with the distance from the corner. Per component, that rounding is a
+     * few ulps of the cross product's terms: zero where they vanish, so an axis-aligned floor
+     * a kilometre wide is exact and needs no offset beyond its coordinates' own. */
+    float3 crossTerms = MAKE_FLOAT3(fabs(edge1.y * edge2.z) + fabs(edge1.z * edge2.y),
+                                    fabs(edge1.z * edge2.x) + fabs(edge1.x * edge2.z),
+                                    fabs(edge1.x * edge2.y) + fabs(edge1.y * edge2.x)) / areaLength;
+    float3 normalError = crossTerms + absolute3(hit.normal);
     float3 magnitude = absolute3(hit.point) + absolute3(anchor);
-    hit.offset = fmax(SPAWN_RELATIVE_ERROR * (dot(absolute3(hit.normal), magnitude) + length(hit.point - anchor)),
+    hit.offset = fmax(SPAWN_RELATIVE_ERROR * (dot(absolute3(hit.normal), magnitude) +
+                                              dot(normalError, absolute3(hit.point - anchor))),
                       SPAWN_MIN_OFFSET);
     return hit;
 }
