@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <tuple>
@@ -49,6 +50,7 @@ void Renderer::begin() {
     materials_ = upload("materials", scene_.materials);
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
+    powerUnit_ = guide.powerUnit;
     emissionCones_ = upload("emission cones", guide.cones);
     specularSphereCount_ = int(guide.specularSpheres.size());
     specularSpheres_ = upload("specular bounding spheres", guide.specularSpheres);
@@ -75,7 +77,7 @@ void Renderer::eyePass() {
         cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
         setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
-                     camera_, hitPoints, counter, capacity, emission, rayEpsilon(scene_), cl_int(settings_.maxDepth));
+                     camera_, hitPoints, counter, capacity, emission, cl_int(settings_.maxDepth));
         enqueueKernel(queue, eyeKernel_, pixels, settings_.workGroupSize);
         queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
@@ -138,8 +140,7 @@ void Renderer::refitTree() {
 void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
         setKernelArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
-                     cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_),
-                     rayEpsilon(scene_));
+                     cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
         enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size(), settings_.workGroupSize);
         ++directSamples_;
     }
@@ -176,7 +177,7 @@ uint64_t Renderer::step(uint64_t photons) {
                      emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
-                     cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
+                     cl_ulong(photonsEmitted_), cl_uint(photons), cl_int(settings_.maxDepth));
         enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
         // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
         // (double, or compensated float pairs where the device has no fp64) so 10^9 small
@@ -198,7 +199,10 @@ uint64_t Renderer::step(uint64_t photons) {
 
 Image Renderer::snapshot() const {
     Image image(scene_.camera.width, scene_.camera.height);
-    std::copy(emission_.begin(), emission_.end(), image.rgb.begin());
+    // Summed in double in the device's units (those of the brightest light, EmissionGuide::
+    // powerUnit), then converted once; a pixel beyond float's range is held at its largest
+    // value, never Inf.
+    std::vector<double> sum(emission_.begin(), emission_.end());
     std::vector<float4> irradiance;
     if (settings_.direct == DirectLight::Rays && !hitPoints_.empty()) {
         irradiance.resize(hitPoints_.size());
@@ -232,11 +236,12 @@ Image Renderer::snapshot() const {
         }
         if (!irradiance.empty())
             radiance += glm::dvec3(irradiance[i].x, irradiance[i].y, irradiance[i].z) / double(directSamples_);
-        float* pixel = &image.rgb[size_t(h.pixel) * 3];
-        pixel[0] += float(h.weight.x * radiance.x);
-        pixel[1] += float(h.weight.y * radiance.y);
-        pixel[2] += float(h.weight.z * radiance.z);
+        double* pixel = &sum[size_t(h.pixel) * 3];
+        pixel[0] += h.weight.x * radiance.x;
+        pixel[1] += h.weight.y * radiance.y;
+        pixel[2] += h.weight.z * radiance.z;
     }
+    for (size_t i = 0; i < sum.size(); ++i) image.rgb[i] = float(std::min(sum[i] * powerUnit_, double(FLT_MAX)));
     return image;
 }
 

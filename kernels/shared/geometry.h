@@ -39,10 +39,12 @@ INLINE float intersectParallelogram(float3 corner, float3 edge1, float3 edge2, i
     float3 s = origin - corner;
     float u = dot(s, p) * inverse;
     if (u < 0.0f || u > 1.0f) return NO_HIT;
-    float3 q = cross(s, edge1);
-    float v = dot(direction, q) * inverse;
+    /* q scaled by 1 / determinant before the last dot: edge2 . q is a product of three
+     * lengths, which overflows float for a quad 1e13 across; q / determinant is of order 1. */
+    float3 q = cross(s, edge1) * inverse;
+    float v = dot(direction, q);
     if (v < 0.0f || (triangle ? u + v > 1.0f : v > 1.0f)) return NO_HIT;
-    float t = dot(edge2, q) * inverse;
+    float t = dot(edge2, q);
     return (t > tMin && t < tMax) ? t : NO_HIT;
 }
 
@@ -65,6 +67,65 @@ INLINE float intersectPrimitive(GLOBAL const Primitive* primitive, float3 origin
 INLINE float3 primitiveNormal(GLOBAL const Primitive* primitive, float3 point) {
     if (primitive->type == PRIMITIVE_SPHERE) return normalize(point - XYZ(primitive->a));
     return normalize(cross(XYZ(primitive->edge1), XYZ(primitive->edge2)));
+}
+
+/* Spawn offsets (after pbrt-v4's error bounds, section 6.8): a new ray leaves a surface from
+ * its hit point moved along the normal by a bound on that point's float error, so the offset
+ * follows the magnitudes at the hit point, never the size of the whole scene (a 1e5 wall
+ * sphere or a kilometre floor must not push every ray metres off a 1 cm ball). The bound is
+ * 2^-21 (8 ulps, a few roundings with margin) of the magnitudes the refined point is computed
+ * from; SPAWN_MIN_OFFSET keeps it non-zero for a surface through the origin. */
+#define SPAWN_RELATIVE_ERROR 4.76837158203125e-7f
+#define SPAWN_MIN_OFFSET 1e-30f
+
+INLINE float3 absolute3(float3 v) { return MAKE_FLOAT3(fabs(v.x), fabs(v.y), fabs(v.z)); }
+
+/* Point on a sphere: the refined point is centre + (point - centre) r / |point - centre|. */
+INLINE float sphereSpawnOffset(float3 centre, float radius, float3 point, float3 normal) {
+    float3 magnitude = absolute3(point) + absolute3(centre) + MAKE_FLOAT3(radius, radius, radius);
+    return fmax(SPAWN_RELATIVE_ERROR * dot(absolute3(normal), magnitude), SPAWN_MIN_OFFSET);
+}
+
+/* Where a ray met a primitive, moved back onto its surface (the point origin + t direction
+ * carries the error of t, which grows with the ray's length), with the outward geometric
+ * normal and the spawn offset that clears the refined point's error. */
+typedef struct {
+    float3 point;
+    float3 normal;
+    float offset;
+} SurfaceHit;
+
+INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
+    SurfaceHit hit;
+    float3 point = origin + direction * t;
+    float3 anchor = XYZ(primitive->a);
+    if (primitive->type == PRIMITIVE_SPHERE) {
+        float radius = primitive->a.w;
+        float3 fromCentre = point - anchor;
+        float distance = length(fromCentre);
+        hit.normal = distance > 0.0f ? fromCentre / distance : -direction;
+        hit.point = anchor + hit.normal * radius;
+        hit.offset = sphereSpawnOffset(anchor, radius, hit.point, hit.normal);
+        return hit;
+    }
+    float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2);
+    float3 area = cross(edge1, edge2);
+    float areaLength = length(area);
+    hit.normal = area / areaLength;
+    hit.point = point - hit.normal * dot(point - anchor, hit.normal);
+    /* The plane through the corner with the float normal tilts by the normal's rounding, an
+     * error that grows with the distance from the corner. Per component, that rounding is a
+     * few ulps of the cross product's terms: zero where they vanish, so an axis-aligned floor
+     * a kilometre wide is exact and needs no offset beyond its coordinates' own. */
+    float3 crossTerms = MAKE_FLOAT3(fabs(edge1.y * edge2.z) + fabs(edge1.z * edge2.y),
+                                    fabs(edge1.z * edge2.x) + fabs(edge1.x * edge2.z),
+                                    fabs(edge1.x * edge2.y) + fabs(edge1.y * edge2.x)) / areaLength;
+    float3 normalError = crossTerms + absolute3(hit.normal);
+    float3 magnitude = absolute3(hit.point) + absolute3(anchor);
+    hit.offset = fmax(SPAWN_RELATIVE_ERROR * (dot(absolute3(hit.normal), magnitude) +
+                                              dot(normalError, absolute3(hit.point - anchor))),
+                      SPAWN_MIN_OFFSET);
+    return hit;
 }
 
 /* Slab test; returns the entry distance or NO_HIT. Infinite inverse components from axis
