@@ -9,6 +9,9 @@ namespace ppmcl {
 int withOpenCl(const std::function<int()>& body) {
     try {
         return body();
+    } catch (const UnsupportedSettingError& e) {
+        std::cerr << "\nppmcl: " << e.what() << "\n";
+        return ExitBadInput;
     } catch (const OpenClError& e) {
         std::cerr << "\nppmcl: " << e.what() << "\n";
     } catch (const cl::Error& e) {

@@ -216,7 +216,8 @@ int RenderCommand::run() const {
                                          tuned->workGroupSize, tuningCachePath().c_str());
             }
         }
-        Renderer renderer(scene, settings, opencl);
+        Renderer renderer(scene, settings, opencl,
+                          flags.workGroup.empty() ? WorkGroupRequest::Preferred : WorkGroupRequest::Required);
         renderer.begin();
         while (!renderer.finished() && !stopSignal) {
             renderer.step(settings.batch);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -62,8 +63,10 @@ int runTune(const TuneOptions& o) {
         std::printf("%10s %11s %14s %14s\n", "batch", "work-group", "photons/s", "spread");
         Tuning best;
         bool outOfTime = false;
+        std::set<uint64_t> unsafeGroups;
         for (uint64_t batch : batches) {
             for (uint64_t group : groups) {
+                if (unsafeGroups.count(group)) continue;
                 std::vector<double> rates;
                 // Run 0 warms up (the driver compiles kernels at first launch); then `repeat` runs.
                 for (int r = 0; r <= o.repeat && !outOfTime; ++r) {
@@ -72,7 +75,14 @@ int runTune(const TuneOptions& o) {
                     settings.batch = batch;
                     settings.workGroupSize = int(group);
                     Renderer renderer(scene, settings, opencl);
-                    renderer.begin();
+                    try {
+                        renderer.begin();
+                    } catch (const UnsupportedSettingError& e) {
+                        // Unsafe on this device for this scene: never measured, so never stored.
+                        std::printf("# work-group %s skipped: %s\n", std::to_string(group).c_str(), e.what());
+                        unsafeGroups.insert(group);
+                        break;
+                    }
                     while (!renderer.finished()) renderer.step(batch);
                     if (r > 0) rates.push_back(renderer.stats().photonsPerSecond());
                     outOfTime = spent() > budget;

@@ -22,4 +22,15 @@ inline void enqueueKernel(cl::CommandQueue& queue, cl::Kernel& kernel, size_t n,
     queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), cl::NDRange(workGroupSize));
 }
 
+// A kernel with the work-group size it was checked to run safely at (0: the driver's
+// choice, where every size the driver may choose is safe; see OpenClContext::workGroupLimit).
+struct SizedKernel {
+    cl::Kernel kernel;
+    size_t workGroupSize = 0;
+};
+
+inline void enqueueKernel(cl::CommandQueue& queue, SizedKernel& sized, size_t n) {
+    enqueueKernel(queue, sized.kernel, n, sized.workGroupSize);
+}
+
 } // namespace ppmcl

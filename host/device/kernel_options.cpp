@@ -11,6 +11,12 @@ bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription
     return settings.doubleSums && device.fp64 && device.int64Atomics;
 }
 
+int eyeStackSize(const RenderSettings& settings) {
+    int stack = 4;
+    while (stack < settings.maxDepth + 2) stack *= 2;
+    return stack;
+}
+
 std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
                                         const DeviceDescription& device) {
     std::vector<KernelOption> options;
@@ -33,9 +39,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(accumulatesInDouble(settings, device), "ACCUMULATE_DOUBLE",
         "the device has cl_khr_fp64 and cl_khr_int64_base_atomics: batch sums in double");
     add(!settings.deposits, "NO_DEPOSITS", "--no-deposits: photons are traced but deposit nothing");
-    int stack = 4;
-    while (stack < settings.maxDepth + 2) stack *= 2;
-    add(true, "EYE_STACK_SIZE=" + std::to_string(stack), "render.max_depth + 2, rounded up to a power of two");
+    add(true, "EYE_STACK_SIZE=" + std::to_string(eyeStackSize(settings)), "render.max_depth + 2, rounded up to a power of two");
     add(!settings.skips.zeroWeight, "STORE_ZERO_WEIGHT", "--no-skip=zero-weight: HitPoints of black surfaces are stored too");
     add(true, "MIN_PATH_WEIGHT=1e-4f", "eye branches that carry less are not followed");
     return options;

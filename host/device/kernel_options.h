@@ -17,6 +17,11 @@ struct KernelOption {
 std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
                                         const DeviceDescription& device);
 
+// EYE_STACK_SIZE: rays the eye pass keeps per work-item (kernels/eye.cl), each an EyeRay of
+// EyeRayBytes (three float3, 16 bytes each in OpenCL C, and an int, padded to 16).
+int eyeStackSize(const RenderSettings& settings);
+constexpr size_t EyeRayBytes = 64;
+
 // Whether HitPoint batch sums are doubles (device has cl_khr_fp64 and 64-bit atomics).
 bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device);
 std::string joinKernelOptions(const std::vector<KernelOption>& options); // "-D A -D B=1 ..."

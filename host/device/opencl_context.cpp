@@ -2,8 +2,16 @@
 
 #include "device/disk_cache.h"
 
+#include <pthread.h>
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -108,19 +116,140 @@ OpenClContext::OpenClContext(const std::string& requested) {
     }
 }
 
-cl::Buffer OpenClContext::createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData) {
+static std::string mebibytes(cl_ulong bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; }
+
+// A "Name:   123 kB" line of a /proc file, in bytes; nullopt where there is none (not Linux).
+static std::optional<cl_ulong> procKilobytes(const char* file, const char* name) {
+    std::ifstream in(file);
+    for (std::string line; std::getline(in, line);)
+        if (line.compare(0, std::strlen(name), name) == 0 && line.size() > std::strlen(name) && line[std::strlen(name)] == ':')
+            return cl_ulong(std::strtoull(line.c_str() + std::strlen(name) + 1, nullptr, 10)) << 10;
+    return std::nullopt;
+}
+
+// What the host can still give this process: the kernel's MemAvailable and, under
+// `ulimit -v`, what the address-space limit leaves. Malloc ignores the first (the kernel
+// overcommits, then kills) and fails past the second.
+static cl_ulong hostMemoryAvailable(std::string& why) {
+    cl_ulong available = ~cl_ulong(0);
+    if (auto free = procKilobytes("/proc/meminfo", "MemAvailable")) {
+        available = *free;
+        why = "the host has " + mebibytes(*free) + " available";
+    }
+    rlimit limit{};
+    auto used = procKilobytes("/proc/self/status", "VmSize");
+    if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY && used) {
+        cl_ulong left = limit.rlim_cur > *used ? limit.rlim_cur - *used : 0;
+        if (left < available) {
+            available = left;
+            why = "the address-space limit (ulimit -v) of " + mebibytes(limit.rlim_cur) + " leaves " + mebibytes(left) +
+                  " with " + mebibytes(*used) + " in use";
+        }
+    }
+    return available;
+}
+
+cl_ulong OpenClContext::allocationLimit(std::string* why) const {
     cl_ulong limit = description_.maxAllocation;
-    if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB")) limit = std::min<cl_ulong>(limit, std::stoull(cap) << 20);
-    auto refusal = [&](const std::string& why) {
-        return OpenClError("cannot allocate " + std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB for " + what + " on " +
-                          description_.name + " (" + why + "); lower the resolution or use a device with more memory");
+    std::string reason = "its largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) is " + mebibytes(limit);
+    auto lower = [&](cl_ulong value, const std::string& because) {
+        if (value < limit) limit = value, reason = because;
     };
-    if (bytes > limit) throw refusal("its largest allocation is " + std::to_string(limit >> 20) + " MiB");
+    if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB"))
+        lower(std::strtoull(cap, nullptr, 10) << 20, std::string("PPMCL_MAX_ALLOCATION_MB=") + cap);
+    cl_ulong live = *liveBytes_;
+    lower(description_.globalMemory > live ? description_.globalMemory - live : 0,
+          "its " + mebibytes(description_.globalMemory) + " of global memory hold " + mebibytes(live) + " of buffers already");
+    if (description_.usesHostMemory()) {
+        // Headroom for what the host and the driver allocate beside the buffers.
+        constexpr cl_ulong reserve = cl_ulong(64) << 20;
+        std::string hostWhy;
+        cl_ulong host = hostMemoryAvailable(hostWhy);
+        lower(host > reserve ? host - reserve : 0, hostWhy + ", less 64 MiB kept for the host");
+    }
+    if (why) *why = reason;
+    return limit;
+}
+
+cl::Buffer OpenClContext::createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData) {
+    auto refusal = [&](const std::string& why) {
+        return OpenClError("cannot allocate " + mebibytes(bytes) + " for " + what + " on " + description_.name + " (" + why +
+                           "); lower the resolution or use a device with more memory");
+    };
+    std::string why;
+    if (bytes > allocationLimit(&why)) throw refusal(why);
+    // On a CPU device, host-allocated buffers are allocated now, so a failure is an error here
+    // rather than an assertion at first use; the memory is the same host memory either way.
+    if (description_.usesHostMemory()) flags |= CL_MEM_ALLOC_HOST_PTR;
     try {
-        return cl::Buffer(context_, flags | (hostData ? CL_MEM_COPY_HOST_PTR : 0), std::max<size_t>(1, bytes), hostData);
+        cl::Buffer buffer(context_, flags | (hostData ? CL_MEM_COPY_HOST_PTR : 0), std::max<size_t>(1, bytes), hostData);
+        struct Release {
+            std::shared_ptr<std::atomic<cl_ulong>> live;
+            cl_ulong bytes;
+        };
+        *liveBytes_ += bytes;
+        auto* release = new Release{liveBytes_, bytes};
+        if (clSetMemObjectDestructorCallback(buffer(), [](cl_mem, void* data) {
+                auto* r = static_cast<Release*>(data);
+                *r->live -= r->bytes;
+                delete r;
+            }, release) != CL_SUCCESS) {
+            *liveBytes_ -= bytes;
+            delete release;
+        }
+        return buffer;
     } catch (const cl::Error& e) {
         throw refusal(describeClError(e));
     }
+}
+
+// The stack of the threads this process creates with default attributes, as PoCL's workers are.
+static size_t workerStackBytes() {
+    size_t bytes = 0;
+#ifdef __GLIBC__
+    pthread_attr_t attributes;
+    if (pthread_getattr_default_np(&attributes) == 0) {
+        pthread_attr_getstacksize(&attributes, &bytes);
+        pthread_attr_destroy(&attributes);
+    }
+#endif
+    rlimit limit{};
+    if (bytes == 0 && getrlimit(RLIMIT_STACK, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) bytes = limit.rlim_cur;
+    return bytes ? bytes : size_t(2) << 20; // the smallest default of common C libraries
+}
+
+WorkGroupLimit OpenClContext::workGroupLimit(const cl::Kernel& kernel, size_t privateArrayBytes) const {
+    const cl::Device& device = description_.device;
+    WorkGroupLimit limit;
+    limit.kernelMaximum = std::min(kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device),
+                                   device.getInfo<CL_DEVICE_MAX_WORK_ITEM_SIZES>().at(0));
+    limit.safeMaximum = limit.kernelMaximum;
+    limit.reason = "its CL_KERNEL_WORK_GROUP_SIZE";
+    if (!description_.usesHostMemory()) return limit;
+    // A CPU driver runs a work-group on one worker thread, and PoCL keeps the private variables
+    // of all its work-items in arrays on that thread's stack: 4096 items of a 2 KiB eye stack
+    // overflow an 8 MiB stack (measured: SIGSEGV). Half the stack is left for the rest.
+    size_t perItem = size_t(kernel.getWorkGroupInfo<CL_KERNEL_PRIVATE_MEM_SIZE>(device)) + privateArrayBytes;
+    size_t stack = workerStackBytes();
+    size_t fit = std::max<size_t>(1, stack / 2 / std::max<size_t>(1, perItem));
+    if (fit < limit.safeMaximum) {
+        limit.safeMaximum = fit;
+        limit.reason = "each work-item takes about " + std::to_string(perItem) + " bytes of private memory, and a CPU driver keeps a "
+                       "whole work-group's on one worker thread's " + mebibytes(stack) + " stack (ulimit -s); " +
+                       std::to_string(fit) + " fit in half of it";
+    }
+    return limit;
+}
+
+// Once per entry and process: the entry is rebuilt, and a cache that cannot be written would
+// otherwise repeat the line at every build.
+static void reportDamagedCacheEntry(const CachedProgram& entry) {
+    static std::mutex mutex;
+    static std::set<std::string> reported;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (reported.insert(entry.path).second)
+        std::fprintf(stderr, "ppmcl: the program cache entry %s is damaged (%s); rebuilding it\n", entry.path.c_str(),
+                     entry.damage.c_str());
 }
 
 cl::Program OpenClContext::buildProgram(const std::string& mainFile, const std::string& options,
@@ -132,7 +261,9 @@ cl::Program OpenClContext::buildProgram(const std::string& mainFile, const std::
     std::string key = programCacheKey(description_.name, description_.driver, flags, source);
     lastBuildWasCached_ = false;
     if (useCache) {
-        if (auto binary = loadProgramBinary(key)) {
+        CachedProgram entry = loadProgramBinary(key);
+        if (!entry.damage.empty()) reportDamagedCacheEntry(entry);
+        if (const auto& binary = entry.binary) {
             try {
                 cl::Program cached(context_, {description_.device}, {*binary});
                 cached.build(std::vector<cl::Device>{description_.device}, flags.c_str());

@@ -2,6 +2,8 @@
 #pragma once
 #include <CL/opencl.hpp>
 
+#include <atomic>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +18,20 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A setting that this device cannot run safely, e.g. a work-group too large for a kernel's
+// private memory (exit code 2, as for a bad flag): names the setting, the limit and why.
+class UnsupportedSettingError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// How many work-items one group of a kernel may hold.
+struct WorkGroupLimit {
+    size_t kernelMaximum = 0; // CL_KERNEL_WORK_GROUP_SIZE: the most the driver may choose itself
+    size_t safeMaximum = 0;   // at most kernelMaximum; less where private memory bounds it
+    std::string reason;       // what bounds safeMaximum, for messages
+};
+
 struct DeviceDescription {
     int index = 0; // what --device takes
     std::string platform, name, version, driver, type;
@@ -24,6 +40,8 @@ struct DeviceDescription {
     cl_ulong maxAllocation = 0;
     bool fp64 = false, int64Atomics = false;
     cl::Device device;
+    // A CPU device's buffers and work-group stacks are the host's memory and threads.
+    bool usesHostMemory() const { return type == "CPU"; }
 };
 
 // Every device of every platform, numbered in enumeration order.
@@ -40,7 +58,15 @@ public:
 
     // A buffer of `bytes`, or OpenClError naming `what`, the size and what the device allows.
     // PPMCL_MAX_ALLOCATION_MB lowers the device's limit (to test this path, or to share a GPU).
+    // On a CPU device the host's free memory (and `ulimit -v`) bounds it too, checked before
+    // the driver is asked: PoCL allocates lazily and asserts when that allocation fails.
     cl::Buffer createBuffer(const char* what, size_t bytes, cl_mem_flags flags, void* hostData = nullptr);
+    // The largest buffer createBuffer would grant now; `why` gets what bounds it.
+    cl_ulong allocationLimit(std::string* why = nullptr) const;
+
+    // `privateArrayBytes`: what the kernel's private arrays take per work-item, which drivers
+    // may not report (PoCL 3.1 says 1024 bytes for every kernel).
+    WorkGroupLimit workGroupLimit(const cl::Kernel& kernel, size_t privateArrayBytes) const;
 
     const DeviceDescription& description() const { return description_; }
     // Whether the last buildProgram came from the on-disk binary cache ($PPMCL_PROGRAM_CACHE=0: never).
@@ -55,6 +81,8 @@ private:
     cl::CommandQueue queue_;
     mutable bool lastBuildWasCached_ = false;
     bool programCache_ = true;
+    // Bytes in live buffers from createBuffer (shared with the drivers' release callbacks).
+    std::shared_ptr<std::atomic<cl_ulong>> liveBytes_ = std::make_shared<std::atomic<cl_ulong>>(0);
 };
 
 // "clEnqueueNDRangeKernel(tracePhotons): CL_OUT_OF_RESOURCES (-5)"

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <new>
 #include <tuple>
 
 #include "device/kernel_launch.h"
@@ -18,8 +20,9 @@ double secondsSince(Clock::time_point start) { return std::chrono::duration<doub
 
 } // namespace
 
-Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl)
-    : scene_(scene), settings_(settings), opencl_(opencl) {
+Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl,
+                   WorkGroupRequest workGroupRequest)
+    : scene_(scene), settings_(settings), opencl_(opencl), workGroupRequest_(workGroupRequest) {
     stats_.device = opencl.description().name;
 }
 
@@ -30,16 +33,42 @@ cl::Buffer Renderer::upload(const char* what, const std::vector<T>& data, cl_mem
     return opencl_.createBuffer(what, data.size() * sizeof(T), flags, data.empty() ? nullptr : const_cast<T*>(data.data()));
 }
 
+SizedKernel Renderer::makeKernel(const char* name, size_t privateArrayBytes) const {
+    SizedKernel sized{cl::Kernel(program_, name), 0};
+    WorkGroupLimit limit = opencl_.workGroupLimit(sized.kernel, privateArrayBytes);
+    size_t requested = size_t(std::max(0, settings_.workGroupSize));
+    // The largest power of two that is safe: drivers and kernels like those best.
+    size_t safe = 1;
+    while (safe * 2 <= limit.safeMaximum) safe *= 2;
+    const std::string& device = opencl_.description().name;
+    if (requested == 0) {
+        // The driver may choose up to kernelMaximum (PoCL takes 4096); where that is unsafe, ppmcl chooses.
+        sized.workGroupSize = limit.safeMaximum < limit.kernelMaximum ? safe : 0;
+    } else if (requested <= limit.safeMaximum) {
+        sized.workGroupSize = requested;
+    } else if (workGroupRequest_ == WorkGroupRequest::Required) {
+        throw UnsupportedSettingError("--work-group " + std::to_string(requested) + ": the " + name + " kernel runs at most " +
+                                      std::to_string(limit.safeMaximum) + " work-items per group on " + device + " (" +
+                                      limit.reason + "); give --work-group " + std::to_string(limit.safeMaximum) +
+                                      " or less, or 0 to let ppmcl choose");
+    } else {
+        sized.workGroupSize = safe;
+        std::fprintf(stderr, "ppmcl: work-group size %zu (tuned or default) is more than the %s kernel runs on %s (%s); it uses %zu\n",
+                     requested, name, device.c_str(), limit.reason.c_str(), safe);
+    }
+    return sized;
+}
+
 void Renderer::begin() {
     auto start = Clock::now();
     opencl_.setProgramCache(settings_.skips.programCache);
     program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_, opencl_.description())));
-    eyeKernel_ = cl::Kernel(program_, "eyePass");
-    photonKernel_ = cl::Kernel(program_, "tracePhotons");
-    endBatchKernel_ = cl::Kernel(program_, "endBatch");
-    refitLeavesKernel_ = cl::Kernel(program_, "refitLeaves");
-    refitLevelKernel_ = cl::Kernel(program_, "refitLevel");
-    directKernel_ = cl::Kernel(program_, "directLight");
+    eyeKernel_ = makeKernel("eyePass", size_t(eyeStackSize(settings_)) * EyeRayBytes);
+    photonKernel_ = makeKernel("tracePhotons");
+    endBatchKernel_ = makeKernel("endBatch");
+    refitLeavesKernel_ = makeKernel("refitLeaves");
+    refitLevelKernel_ = makeKernel("refitLevel");
+    directKernel_ = makeKernel("directLight");
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
@@ -55,8 +84,12 @@ void Renderer::begin() {
     camera_ = upload("the camera", std::vector<Camera>{makeCamera(scene_.camera)});
     schedule_ = makeRadiusSchedule(settings_.initialRadius, settings_.alpha, settings_.counting);
     radius2Table_ = upload("the radius table", schedule_.radius2);
-    eyePass();
-    uploadHitPoints();
+    try {
+        eyePass();
+        uploadHitPoints();
+    } catch (const std::bad_alloc&) {
+        throw OpenClError(hostMemoryShortage("the eye pass and the HitPoint tree"));
+    }
     if (settings_.direct == DirectLight::Rays)
         sampleDirectLight(scene_.hasLight(LIGHT_SPHERE) ? settings_.directSamplesPerBatch : 1);
     opencl_.queue().finish();
@@ -70,13 +103,15 @@ void Renderer::eyePass() {
     cl::Buffer counter = opencl_.createBuffer("the HitPoint counter", sizeof(cl_uint), CL_MEM_READ_WRITE);
     // Most pixels make one HitPoint; a pixel seeing glass makes several. If the guess is too
     // small, the pass is repeated with the exact count it reported.
-    cl_uint capacity = cl_uint(std::min<size_t>(pixels * 2, 0xFFFFFFFFu)), count = 0;
+    // The guess shrinks to what the device can hold (down to one per pixel) before it is refused.
+    size_t room = size_t(std::min<cl_ulong>(opencl_.allocationLimit() / sizeof(HitPoint), 0xFFFFFFFFu));
+    cl_uint capacity = cl_uint(std::min<size_t>({pixels * 2, std::max(pixels, room), 0xFFFFFFFFu})), count = 0;
     for (;;) {
         cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(counter, cl_uint(0), 0, sizeof(cl_uint));
-        setKernelArguments(eyeKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      camera_, hitPoints, counter, capacity, emission, rayEpsilon(scene_), cl_int(settings_.maxDepth));
-        enqueueKernel(queue, eyeKernel_, pixels, settings_.workGroupSize);
+        enqueueKernel(queue, eyeKernel_, pixels);
         queue.enqueueReadBuffer(counter, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
             hitPoints_.resize(count);
@@ -126,21 +161,21 @@ void Renderer::uploadHitPoints() {
 
 void Renderer::refitTree() {
     cl::CommandQueue& queue = opencl_.queue();
-    setKernelArguments(refitLeavesKernel_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
+    setKernelArguments(refitLeavesKernel_.kernel, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
                  stateBuffer_, radius2Table_, cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b);
-    enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount(), settings_.workGroupSize);
+    enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount());
     for (int level = tree_.depth - 1; level >= 0; --level) {
-        setKernelArguments(refitLevelKernel_, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
-        enqueueKernel(queue, refitLevelKernel_, size_t(1) << level, settings_.workGroupSize);
+        setKernelArguments(refitLevelKernel_.kernel, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
+        enqueueKernel(queue, refitLevelKernel_, size_t(1) << level);
     }
 }
 
 void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
-        setKernelArguments(directKernel_, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
+        setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
                      cl_uint(hitPoints_.size()), irradiance_, cl_ulong(settings_.seed), cl_ulong(directSamples_),
                      rayEpsilon(scene_));
-        enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size(), settings_.workGroupSize);
+        enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
         ++directSamples_;
     }
 }
@@ -172,18 +207,18 @@ uint64_t Renderer::step(uint64_t photons) {
         if (scene_.hasLight(LIGHT_SPHERE)) sampleDirectLight(int(std::min<uint64_t>(batches, 256)) * settings_.directSamplesPerBatch);
         photons = settings_.photons - photonsEmitted_;
     } else if (!hitPoints_.empty()) {
-        setKernelArguments(photonKernel_, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(photonKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
                      emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), rayEpsilon(scene_), cl_int(settings_.maxDepth));
-        enqueueKernel(queue, photonKernel_, photons, settings_.workGroupSize);
+        enqueueKernel(queue, photonKernel_, photons);
         // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
         // (double, or compensated float pairs where the device has no fp64) so 10^9 small
         // additions keep their digits (PPM-MATH.md, "Where float32 breaks") and nothing is
         // read back between batches.
-        setKernelArguments(endBatchKernel_, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
-        enqueueKernel(queue, endBatchKernel_, states_.size(), settings_.workGroupSize);
+        setKernelArguments(endBatchKernel_.kernel, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
+        enqueueKernel(queue, endBatchKernel_, states_.size());
         if (settings_.skips.refit) refitTree(); // without it the tree keeps R0 bounds, as the thesis' queries
         if (settings_.direct == DirectLight::Rays && scene_.hasLight(LIGHT_SPHERE))
             sampleDirectLight(settings_.directSamplesPerBatch);
@@ -196,7 +231,22 @@ uint64_t Renderer::step(uint64_t photons) {
     return photons;
 }
 
+std::string Renderer::hostMemoryShortage(const char* stage) const {
+    std::string hitPoints = hitPoints_.empty() ? "" : ", " + std::to_string(hitPoints_.size()) + " HitPoints of " +
+                                                          std::to_string(sizeof(HitPoint) + sizeof(HitPointState)) + " bytes";
+    return "out of host memory for " + std::string(stage) + " at " + std::to_string(scene_.camera.width) + "x" +
+           std::to_string(scene_.camera.height) + " pixels" + hitPoints + "; lower the resolution or raise the memory limit (ulimit -v)";
+}
+
 Image Renderer::snapshot() const {
+    try {
+        return estimate();
+    } catch (const std::bad_alloc&) {
+        throw OpenClError(hostMemoryShortage("the image"));
+    }
+}
+
+Image Renderer::estimate() const {
     Image image(scene_.camera.width, scene_.camera.height);
     std::copy(emission_.begin(), emission_.end(), image.rgb.begin());
     std::vector<float4> irradiance;

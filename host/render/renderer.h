@@ -11,6 +11,7 @@
 
 #include "accel/bvh.h"
 #include "accel/kdtree.h"
+#include "device/kernel_launch.h"
 #include "device/opencl_context.h"
 #include "film/image.h"
 #include "render/radius_schedule.h"
@@ -32,9 +33,14 @@ struct RenderStats {
     double photonsPerSecond() const { return photonPassSeconds > 0 ? photonsEmitted / photonPassSeconds : 0; }
 };
 
+// What a work-group size larger than a kernel can safely run means: the user asked for it
+// (refused, UnsupportedSettingError), or it is a default or a tuned value (clamped, with a note).
+enum class WorkGroupRequest { Required, Preferred };
+
 class Renderer {
 public:
-    Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl);
+    Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl,
+             WorkGroupRequest workGroupRequest = WorkGroupRequest::Required);
 
     // Compiles the kernels, runs the eye pass and builds the HitPoint tree.
     void begin();
@@ -56,6 +62,9 @@ public:
     const RenderSettings& settings() const { return settings_; }
 
 private:
+    Image estimate() const; // snapshot()'s work
+    std::string hostMemoryShortage(const char* stage) const;
+    SizedKernel makeKernel(const char* name, size_t privateArrayBytes = 0) const;
     void eyePass();
     void uploadHitPoints();
     void refitTree();
@@ -69,7 +78,8 @@ private:
     RenderSettings settings_;
     OpenClContext& opencl_;
     cl::Program program_;
-    cl::Kernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_;
+    WorkGroupRequest workGroupRequest_;
+    SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_;
 
     Bvh bvh_;
     HitPointTree tree_;
