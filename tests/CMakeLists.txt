@@ -29,3 +29,5 @@ ppmcl_test(test_errors test_errors.cpp ${CMAKE_SOURCE_DIR}/host/cli/commands.cpp
 target_link_libraries(test_errors PRIVATE CLI11::CLI11)
 add_dependencies(test_errors ppmcl)
 ppmcl_test(test_extent test_extent.cpp)
+ppmcl_test(test_robustness_device test_robustness_device.cpp)
+add_dependencies(test_robustness_device ppmcl)
