@@ -62,6 +62,7 @@ add_library(ppmcl_core STATIC
   host/render/renderer.cpp
   host/film/image.cpp
   host/film/metrics.cpp
+  host/util/atomic_file.cpp
   host/cli/units.cpp
   ${PPMCL_EMBEDDED})
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
@@ -72,7 +73,7 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
-               host/cli/bench_command.cpp host/cli/tune_command.cpp)
+               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/gnuplot.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)

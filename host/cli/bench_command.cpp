@@ -4,16 +4,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/gnuplot.h"
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "film/metrics.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
+#include "util/atomic_file.h"
 
 namespace ppmcl {
 namespace {
@@ -115,29 +116,30 @@ double logLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
     return n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
 }
 
+// The figure is drawn in memory and written like every output, so a failed plot leaves the
+// previous one and no temporary files.
 void writePlot(const std::vector<Row>& rows, const std::vector<Configuration>& configs, const std::string& path,
                const std::string& title) {
-    std::string data = path + ".dat";
-    std::ofstream out(data);
+    std::ostringstream data;
+    int curves = 0;
     for (const Configuration& c : configs) {
-        out << "\"" << c.label << "\"\n";
+        if (std::none_of(rows.begin(), rows.end(), [&](const Row& r) { return r.label == c.label; })) continue; // interrupted
+        data << "\"" << c.label << "\"\n";
         for (const Row& r : rows)
-            if (r.label == c.label) out << r.eyeSeconds + r.photonSeconds << " " << r.image.relMse << "\n";
-        out << "\n\n";
+            if (r.label == c.label) data << r.eyeSeconds + r.photonSeconds << " " << r.image.relMse << "\n";
+        data << "\n\n";
+        ++curves;
     }
-    out.close();
-    std::string temporary = path + ".partial.png";
-    std::ofstream script(path + ".gp");
-    script << "set terminal pngcairo size 1000,750\nset output '" << temporary << "'\n"
+    if (curves == 0) throw OutputError(path + ": not drawn: nothing was measured");
+    std::string quotedTitle;
+    for (char c : title) quotedTitle += c == '\'' ? std::string("''") : std::string(1, c);
+    std::ostringstream script;
+    script << "$data << EOD\n" << data.str() << "EOD\n"
+           << "set terminal pngcairo size 1000,750\n"
            << "set logscale xy\nset xlabel 'seconds (eye + photon pass)'\nset ylabel 'relMSE'\n"
-           << "set title '" << title << "' noenhanced\nset key outside below noenhanced\nset grid\n"
-           << "plot for [i=0:" << configs.size() - 1 << "] '" << data << "' index i using 1:2 with linespoints title columnheader(1)\n";
-    script.close();
-    int status = std::system(("gnuplot '" + path + ".gp'").c_str());
-    std::remove((path + ".gp").c_str());
-    std::remove(data.c_str());
-    if (status != 0 || std::rename(temporary.c_str(), path.c_str()) != 0)
-        throw std::runtime_error(path + ": gnuplot failed to draw the plot");
+           << "set title '" << quotedTitle << "' noenhanced\nset key outside below noenhanced\nset grid\n"
+           << "plot for [i=0:" << curves - 1 << "] $data index i using 1:2 with linespoints title columnheader(1)\n";
+    writeFileAtomically(path, drawWithGnuplot(script.str(), path));
 }
 
 // Renders each repeat until the image (and the region, with --roi) reaches the target
@@ -155,7 +157,7 @@ TargetRow timeToTarget(const Configuration& config, const Scene& scene, const Im
         Reached image, inRegion;
         inRegion.reached = o.roi.empty();
         while (!(image.reached && inRegion.reached) && !renderer.finished() &&
-               !(capSeconds > 0 && renderer.elapsedSeconds() >= capSeconds)) {
+               !(capSeconds > 0 && renderer.elapsedSeconds() >= capSeconds) && !stopSignal()) {
             uint64_t emitted = renderer.photonsEmitted();
             renderer.step(std::clamp<uint64_t>(uint64_t(double(emitted) * kCheckpointGrowth), std::max<uint64_t>(1, settings.batch / 16),
                                                settings.batch));
@@ -167,15 +169,19 @@ TargetRow timeToTarget(const Configuration& config, const Scene& scene, const Im
             check(image, Region{});
             if (!o.roi.empty()) check(inRegion, region);
         }
+        if (stopSignal()) break; // an unfinished repeat would read as "not reached"
         RenderStats stats = renderer.stats();
         row.image.push_back(image);
         row.region.push_back(o.roi.empty() ? Reached{} : inRegion);
         row.photonsPerSecond.push_back(stats.photonsPerSecond());
+        std::string outcome = image.reached ? "the target at " + formatCount(double(image.photons)) + " photons" : "target not reached";
+        std::fprintf(stderr, "bench: %s, repeat %d/%d: %s\n", config.label.c_str(), r + 1, o.repeat, outcome.c_str());
     }
     return row;
 }
 
-int printTargetRows(const std::vector<TargetRow>& rows, const BenchOptions& o) {
+// Prints the table and returns it as CSV.
+std::string printTargetRows(const std::vector<TargetRow>& rows, const BenchOptions& o) {
     std::printf("time to relMSE %g (medians of %d repeat(s); eye + photon pass at the first checkpoint, late by at most "
                 "%.1f %% or batch/16 photons)\n", o.target, o.repeat, 100 * kCheckpointGrowth);
     std::printf("%-40s %11s %12s %9s", "configuration", "photons/s", "image_photons", "image_s");
@@ -211,16 +217,95 @@ int printTargetRows(const std::vector<TargetRow>& rows, const BenchOptions& o) {
         csv << (roi ? std::to_string(uint64_t(roiPhotons)) + "," + std::to_string(roiSeconds) : std::string(","));
         csv << "\n";
     }
-    if (!o.csv.empty()) {
-        try {
-            std::ofstream(o.csv + ".partial") << csv.str();
-            std::filesystem::rename(o.csv + ".partial", o.csv);
-        } catch (const std::exception& e) {
-            std::cerr << "ppmcl: " << e.what() << "\n";
-            return 1;
+    return csv.str();
+}
+
+// One configuration's rows at each budget: a progressive render per repeat, snapshotted at
+// every budget. A signal stops it at the next batch; the budgets reached until then are kept.
+std::vector<Row> measureAtBudgets(const Configuration& config, const Scene& scene, const Image& reference,
+                                  const BenchOptions& o, const Region& region, const std::vector<double>& budgets,
+                                  bool byTime, OpenClContext& opencl) {
+    std::vector<std::vector<Row>> perBudget(budgets.size());
+    for (int r = 0; r < o.repeat && !stopSignal(); ++r) {
+        RenderSettings settings = config.settings;
+        settings.seed += uint64_t(r);
+        settings.photons = byTime ? uint64_t(1) << 50 : uint64_t(budgets.back());
+        Renderer renderer(scene, settings, opencl);
+        renderer.begin();
+        for (size_t b = 0; b < budgets.size(); ++b) {
+            for (;;) {
+                double spent = byTime ? renderer.elapsedSeconds() : double(renderer.photonsEmitted());
+                if (spent >= budgets[b] || renderer.finished() || stopSignal()) break;
+                uint64_t step = settings.batch;
+                if (!byTime) step = std::min<uint64_t>(step, uint64_t(budgets[b]) - renderer.photonsEmitted());
+                renderer.step(step);
+            }
+            if (stopSignal()) break; // this budget was not reached: no measurement
+            RenderStats s = renderer.stats();
+            Image image = renderer.snapshot();
+            Row row{config.label, budgets[b], s.photonsEmitted, s.eyePassSeconds, s.photonPassSeconds,
+                    compareImages(image, reference), o.roi.empty() ? ImageError{} : compareImages(image, reference, region)};
+            perBudget[b].push_back(row);
+            std::fprintf(stderr, "bench: %s, repeat %d/%d: %s photons, relMSE %.4g\n", config.label.c_str(), r + 1, o.repeat,
+                         formatCount(double(row.photons)).c_str(), row.image.relMse);
         }
     }
-    return ExitOk;
+    std::vector<Row> rows;
+    for (auto& samples : perBudget) {
+        if (samples.empty()) continue;
+        // Medians of the times (noisy machines), means of the errors (they average).
+        Row row = samples[0];
+        std::vector<double> eye, photon;
+        row.image = row.region = ImageError{};
+        for (const Row& s : samples) {
+            eye.push_back(s.eyeSeconds);
+            photon.push_back(s.photonSeconds);
+            row.image.rmse += s.image.rmse / samples.size();
+            row.image.relMse += s.image.relMse / samples.size();
+            row.region.rmse += s.region.rmse / samples.size();
+            row.region.relMse += s.region.relMse / samples.size();
+        }
+        row.eyeSeconds = median(eye);
+        row.photonSeconds = median(photon);
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+// Prints the table and the slopes; returns the table as CSV.
+std::string printBudgetRows(const std::vector<Row>& rows, const std::vector<Configuration>& configs, const BenchOptions& o,
+                            bool byTime) {
+    std::printf("%-36s %10s %11s %8s %8s %8s %11s %10s %11s", "configuration", "budget", "photons", "eye_s", "photon_s",
+                "total_s", "photons/s", "RMSE", "relMSE");
+    if (!o.roi.empty()) std::printf(" %10s %11s", "roi_RMSE", "roi_relMSE");
+    std::printf("\n");
+    std::ostringstream csv;
+    csv << "configuration,budget,photons,eye_seconds,photon_seconds,total_seconds,photons_per_second,rmse,relmse,roi_rmse,roi_relmse\n";
+    for (const Row& r : rows) {
+        double rate = r.photonSeconds > 0 ? r.photons / r.photonSeconds : 0;
+        std::printf("%-36s %10s %11llu %8.3f %8.3f %8.3f %11.0f %10.5g %11.5g", r.label.c_str(),
+                    byTime ? (std::to_string(r.budget) + "s").c_str() : formatCount(r.budget).c_str(),
+                    (unsigned long long)r.photons, r.eyeSeconds, r.photonSeconds, r.eyeSeconds + r.photonSeconds, rate,
+                    r.image.rmse, r.image.relMse);
+        if (!o.roi.empty()) std::printf(" %10.5g %11.5g", r.region.rmse, r.region.relMse);
+        std::printf("\n");
+        csv << "\"" << r.label << "\",";
+        if (byTime) csv << r.budget;
+        else csv << (unsigned long long)std::llround(r.budget);
+        csv << "," << r.photons << "," << r.eyeSeconds << "," << r.photonSeconds << ","
+            << r.eyeSeconds + r.photonSeconds << "," << rate << "," << r.image.rmse << "," << r.image.relMse << ","
+            << r.region.rmse << "," << r.region.relMse << "\n";
+    }
+    std::printf("\nslope of log(relMSE) against log(photons) (Knaus & Zwicker 2011: MSE ~ N^(-2/3) at alpha = 2/3):\n");
+    for (const Configuration& c : configs) {
+        std::vector<double> x, y, yRegion;
+        for (const Row& r : rows)
+            if (r.label == c.label) { x.push_back(double(r.photons)); y.push_back(r.image.relMse); yRegion.push_back(r.region.relMse); }
+        std::printf("  %-36s image %7.3f", c.label.c_str(), logLogSlope(x, y));
+        if (!o.roi.empty()) std::printf("   roi %7.3f", logLogSlope(x, yRegion));
+        std::printf("   (theory -0.667)\n");
+    }
+    return csv.str();
 }
 
 int runBench(const BenchOptions& o) {
@@ -262,11 +347,17 @@ int runBench(const BenchOptions& o) {
         if (!o.plot.empty() && o.target > 0) throw SceneError("--plot draws the error at budgets: not with --target");
         if (!o.plot.empty() && std::system("command -v gnuplot >/dev/null 2>&1") != 0)
             throw SceneError("--plot: needs gnuplot (apt-get install gnuplot-nox)");
-        if (!o.csv.empty()) checkOutputDirectory(o.csv);
+        std::vector<NamedPath> outputs;
+        if (!o.csv.empty()) {
+            checkOutputFile(o.csv);
+            outputs.push_back({"--csv", o.csv});
+        }
         if (!o.plot.empty()) {
             if (o.plot.size() < 4 || o.plot.substr(o.plot.size() - 4) != ".png") throw SceneError("--plot " + o.plot + ": expected a .png file");
-            checkOutputDirectory(o.plot);
+            checkOutputFile(o.plot);
+            outputs.push_back({"--plot", o.plot});
         }
+        checkDistinctFiles(outputs, {{"the scene", o.scenePath}, {"--reference", o.referencePath}});
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitBadInput;
@@ -274,12 +365,13 @@ int runBench(const BenchOptions& o) {
 
     std::vector<Row> rows;
     std::vector<TargetRow> targetRows;
+    installStopHandler();
     int status = withOpenCl([&]() -> int {
         OpenClContext opencl(o.device);
         std::printf("# %s on %s; %s; snapshots of one progressive render per repeat, %d repeat(s)\n", o.scenePath.c_str(),
                     opencl.description().name.c_str(), byTime ? "time budgets" : "photon budgets", o.repeat);
         for (const Configuration& config : configs) {
-            std::vector<std::vector<Row>> perBudget(budgets.size());
+            if (stopSignal()) break;
             {
                 // Warm-up: the driver compiles each kernel at its first launch (PoCL: seconds);
                 // that cost is the cold compile, reported by render, not a point of the curve.
@@ -287,98 +379,33 @@ int runBench(const BenchOptions& o) {
                 warm.photons = std::max<uint64_t>(1, warm.batch / 8);
                 Renderer renderer(scene, warm, opencl);
                 renderer.begin();
-                while (!renderer.finished()) renderer.step(warm.batch);
+                while (!renderer.finished() && !stopSignal()) renderer.step(warm.batch);
             }
             if (o.target > 0) {
-                targetRows.push_back(timeToTarget(config, scene, reference, o, region, byTime ? budgets.back() : 0,
-                                                  byTime ? 0 : uint64_t(budgets.back()), opencl));
+                TargetRow row = timeToTarget(config, scene, reference, o, region, byTime ? budgets.back() : 0,
+                                             byTime ? 0 : uint64_t(budgets.back()), opencl);
+                if (!row.photonsPerSecond.empty()) targetRows.push_back(row);
                 continue;
             }
-            for (int r = 0; r < o.repeat; ++r) {
-                RenderSettings settings = config.settings;
-                settings.seed += uint64_t(r);
-                settings.photons = byTime ? uint64_t(1) << 50 : uint64_t(budgets.back());
-                Renderer renderer(scene, settings, opencl);
-                renderer.begin();
-                for (size_t b = 0; b < budgets.size(); ++b) {
-                    for (;;) {
-                        double spent = byTime ? renderer.elapsedSeconds() : double(renderer.photonsEmitted());
-                        if (spent >= budgets[b] || renderer.finished()) break;
-                        uint64_t step = settings.batch;
-                        if (!byTime) step = std::min<uint64_t>(step, uint64_t(budgets[b]) - renderer.photonsEmitted());
-                        renderer.step(step);
-                    }
-                    RenderStats s = renderer.stats();
-                    Image image = renderer.snapshot();
-                    Row row{config.label, budgets[b], s.photonsEmitted, s.eyePassSeconds, s.photonPassSeconds,
-                            compareImages(image, reference), o.roi.empty() ? ImageError{} : compareImages(image, reference, region)};
-                    perBudget[b].push_back(row);
-                }
-            }
-            for (auto& samples : perBudget) {
-                // Medians of the times (noisy machines), means of the errors (they average).
-                Row row = samples[0];
-                std::vector<double> eye, photon;
-                row.image = row.region = ImageError{};
-                for (const Row& s : samples) {
-                    eye.push_back(s.eyeSeconds);
-                    photon.push_back(s.photonSeconds);
-                    row.image.rmse += s.image.rmse / samples.size();
-                    row.image.relMse += s.image.relMse / samples.size();
-                    row.region.rmse += s.region.rmse / samples.size();
-                    row.region.relMse += s.region.relMse / samples.size();
-                }
-                row.eyeSeconds = median(eye);
-                row.photonSeconds = median(photon);
-                rows.push_back(row);
-            }
+            std::vector<Row> measured = measureAtBudgets(config, scene, reference, o, region, budgets, byTime, opencl);
+            rows.insert(rows.end(), measured.begin(), measured.end());
         }
         return ExitOk;
     });
     if (status != ExitOk) return status;
-    if (o.target > 0) return printTargetRows(targetRows, o);
-
-    std::printf("%-36s %10s %11s %8s %8s %8s %11s %10s %11s", "configuration", "budget", "photons", "eye_s", "photon_s",
-                "total_s", "photons/s", "RMSE", "relMSE");
-    if (!o.roi.empty()) std::printf(" %10s %11s", "roi_RMSE", "roi_relMSE");
-    std::printf("\n");
-    std::ostringstream csv;
-    csv << "configuration,budget,photons,eye_seconds,photon_seconds,total_seconds,photons_per_second,rmse,relmse,roi_rmse,roi_relmse\n";
-    for (const Row& r : rows) {
-        double rate = r.photonSeconds > 0 ? r.photons / r.photonSeconds : 0;
-        std::printf("%-36s %10s %11llu %8.3f %8.3f %8.3f %11.0f %10.5g %11.5g", r.label.c_str(),
-                    byTime ? (std::to_string(r.budget) + "s").c_str() : formatCount(r.budget).c_str(),
-                    (unsigned long long)r.photons, r.eyeSeconds, r.photonSeconds, r.eyeSeconds + r.photonSeconds, rate,
-                    r.image.rmse, r.image.relMse);
-        if (!o.roi.empty()) std::printf(" %10.5g %11.5g", r.region.rmse, r.region.relMse);
-        std::printf("\n");
-        csv << "\"" << r.label << "\",";
-        if (byTime) csv << r.budget;
-        else csv << (unsigned long long)std::llround(r.budget);
-        csv << "," << r.photons << "," << r.eyeSeconds << "," << r.photonSeconds << ","
-            << r.eyeSeconds + r.photonSeconds << "," << rate << "," << r.image.rmse << "," << r.image.relMse << ","
-            << r.region.rmse << "," << r.region.relMse << "\n";
-    }
-    std::printf("\nslope of log(relMSE) against log(photons) (Knaus & Zwicker 2011: MSE ~ N^(-2/3) at alpha = 2/3):\n");
-    for (const Configuration& c : configs) {
-        std::vector<double> x, y, yRegion;
-        for (const Row& r : rows)
-            if (r.label == c.label) { x.push_back(double(r.photons)); y.push_back(r.image.relMse); yRegion.push_back(r.region.relMse); }
-        std::printf("  %-36s image %7.3f", c.label.c_str(), logLogSlope(x, y));
-        if (!o.roi.empty()) std::printf("   roi %7.3f", logLogSlope(x, yRegion));
-        std::printf("   (theory -0.667)\n");
-    }
+    std::string csv = o.target > 0 ? printTargetRows(targetRows, o) : printBudgetRows(rows, configs, o, byTime);
+    if (stopSignal())
+        std::printf("# stopped by signal %d: only the rows above were measured (a configuration's last row may "
+                    "average fewer repeats)\n", stopSignal());
+    std::fflush(stdout);
     try {
-        if (!o.csv.empty()) {
-            std::ofstream(o.csv + ".partial") << csv.str();
-            std::filesystem::rename(o.csv + ".partial", o.csv);
-        }
+        if (!o.csv.empty()) writeFileAtomically(o.csv, csv);
         if (!o.plot.empty()) writePlot(rows, configs, o.plot, o.scenePath);
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
-        return 1;
+        return ExitCannotWrite;
     }
-    return ExitOk;
+    return stopSignal() ? ExitInterrupted : ExitOk;
 }
 
 } // namespace

@@ -1,13 +1,9 @@
 // `ppmcl render`: renders a scene progressively and writes the images and figures.
-#include <signal.h>
 #include <unistd.h>
-
-#include <atomic>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -17,6 +13,7 @@
 #include "device/tuning_cache.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
+#include "util/atomic_file.h"
 
 namespace ppmcl {
 
@@ -131,12 +128,6 @@ void RenderFlags::apply(RenderSettings& s) const {
 
 namespace {
 
-// Set by SIGINT/SIGTERM: the render finishes its batch, writes the estimate so far, exits 130.
-std::atomic<int> stopSignal{0};
-extern "C" void requestStop(int signal) { stopSignal = signal; }
-
-constexpr int ExitInterrupted = 130;
-
 struct RenderCommand {
     std::string scenePath, statsJson, device, snapshotEvery;
     std::vector<std::string> outputs;
@@ -171,6 +162,18 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
               {"direct", toString(s.direct)}}}};
 }
 
+void printFigures(const RenderStats& stats, double total) {
+    std::printf("device:              %s\n", stats.device.c_str());
+    std::printf("kernel build:        %.2f s\n", stats.compileSeconds);
+    std::printf("eye pass:            %.3f s\n", stats.eyePassSeconds);
+    std::printf("photon pass:         %.3f s\n", stats.photonPassSeconds);
+    std::printf("total:               %.3f s\n", total);
+    std::printf("HitPoints:           %llu\n", (unsigned long long)stats.hitPoints);
+    std::printf("max photons at one:  %llu\n", (unsigned long long)stats.maxPhotonsAtHitPoint);
+    std::printf("photons emitted:     %llu\n", (unsigned long long)stats.photonsEmitted);
+    std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
+}
+
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
     Scene scene;
@@ -182,10 +185,18 @@ int RenderCommand::run() const {
             std::string stem = std::filesystem::path(scenePath).stem().string();
             targets = {stem + ".exr", stem + ".png"};
         }
-        for (const std::string& target : targets) checkOutputPath(target);
+        std::vector<NamedPath> outputFiles;
+        for (const std::string& target : targets) {
+            checkOutputPath(target);
+            outputFiles.push_back({"-o", target});
+        }
         if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
             throw SceneError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
-        if (!statsJson.empty()) checkOutputDirectory(statsJson);
+        if (!statsJson.empty()) {
+            checkOutputFile(statsJson);
+            outputFiles.push_back({"--stats-json", statsJson});
+        }
+        checkDistinctFiles(outputFiles, {{"the scene", scenePath}});
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitBadInput;
@@ -193,17 +204,36 @@ int RenderCommand::run() const {
     RenderSettings settings = scene.render;
     bool terminal = isatty(STDERR_FILENO) && !quiet;
 
-    struct sigaction action {};
-    action.sa_handler = requestStop;
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    installStopHandler();
     double snapshotInterval = snapshotEvery.empty() ? 0 : *parseDuration(snapshotEvery);
     auto lastSnapshot = std::chrono::steady_clock::now();
+    // Each target on its own, so one that fails does not stop the others; returns the
+    // failures, by target.
     auto writeAll = [&](const Renderer& renderer) {
         Image image = renderer.snapshot();
         std::map<std::string, std::string> metadata = {
             {"ppmcl:photons_emitted", std::to_string(renderer.photonsEmitted())}, {"ppmcl:scene", scenePath}};
-        for (const std::string& target : targets) writeImage(image, target, metadata);
+        std::map<std::string, std::string> failures;
+        for (const std::string& target : targets) {
+            try {
+                writeImage(image, target, metadata);
+            } catch (const std::exception& e) {
+                failures[target] = e.what();
+            }
+        }
+        return failures;
+    };
+    // A failed snapshot (a full disk, a network share gone) is no reason to lose the render:
+    // it is reported, a repeat of the same reason counted instead, and the render goes on.
+    std::string lastSnapshotFailure;
+    int snapshotFailures = 0;
+    auto snapshot = [&](const Renderer& renderer) {
+        for (const auto& [target, failure] : writeAll(renderer)) {
+            ++snapshotFailures;
+            if (failure == lastSnapshotFailure) continue;
+            std::fprintf(stderr, "%sppmcl: snapshot not written, the render goes on: %s\n", terminal ? "\n" : "", failure.c_str());
+            lastSnapshotFailure = failure;
+        }
     };
 
     int status = withOpenCl([&]() -> int {
@@ -218,11 +248,11 @@ int RenderCommand::run() const {
         }
         Renderer renderer(scene, settings, opencl);
         renderer.begin();
-        while (!renderer.finished() && !stopSignal) {
+        while (!renderer.finished() && !stopSignal()) {
             renderer.step(settings.batch);
             if (snapshotInterval > 0 &&
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
-                writeAll(renderer);
+                snapshot(renderer);
                 lastSnapshot = std::chrono::steady_clock::now();
             }
             // Progress from the host's own counters: stats() would read the HitPoints back.
@@ -237,35 +267,32 @@ int RenderCommand::run() const {
             }
             if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
         }
-        writeAll(renderer);
+        std::map<std::string, std::string> failures = writeAll(renderer);
         RenderStats stats = renderer.stats();
         double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         if (!quiet)
             std::fprintf(stderr, "%sphotons %s in %s (%s/s)\n", terminal ? "\r" : "", formatCount(stats.photonsEmitted).c_str(),
                          formatSeconds(stats.photonPassSeconds).c_str(), formatCount(stats.photonsPerSecond()).c_str());
-        std::printf("device:              %s\n", stats.device.c_str());
-        std::printf("kernel build:        %.2f s\n", stats.compileSeconds);
-        std::printf("eye pass:            %.3f s\n", stats.eyePassSeconds);
-        std::printf("photon pass:         %.3f s\n", stats.photonPassSeconds);
-        std::printf("total:               %.3f s\n", total);
-        std::printf("HitPoints:           %llu\n", (unsigned long long)stats.hitPoints);
-        std::printf("max photons at one:  %llu\n", (unsigned long long)stats.maxPhotonsAtHitPoint);
-        std::printf("photons emitted:     %llu\n", (unsigned long long)stats.photonsEmitted);
-        std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
-        for (const std::string& target : targets) std::printf("wrote:               %s\n", target.c_str());
+        printFigures(stats, total);
         if (!statsJson.empty()) {
-            std::string temporary = statsJson + ".partial";
-            std::ofstream(temporary) << statsToJson(stats, settings, total).dump(2) << "\n";
-            std::filesystem::rename(temporary, statsJson);
+            try {
+                writeFileAtomically(statsJson, statsToJson(stats, settings, total).dump(2) + "\n");
+            } catch (const std::exception& e) {
+                failures[statsJson] = e.what();
+            }
         }
-        return ExitOk;
+        for (const std::string& target : targets)
+            if (!failures.count(target)) std::printf("wrote:               %s\n", target.c_str());
+        std::fflush(stdout);
+        if (snapshotFailures > 0) std::fprintf(stderr, "ppmcl: %d snapshot write(s) failed\n", snapshotFailures);
+        for (const auto& [target, failure] : failures) std::fprintf(stderr, "ppmcl: %s\n", failure.c_str());
+        return failures.empty() ? ExitOk : ExitCannotWrite;
     });
+    if (stopSignal() && (status == ExitOk || status == ExitCannotWrite))
+        std::fprintf(stderr, "ppmcl: stopped by signal %d; %s\n", stopSignal(),
+                     status == ExitOk ? "the images hold the estimate so far" : "the estimate so far was not all written");
     if (status != ExitOk) return status;
-    if (stopSignal) {
-        std::fprintf(stderr, "ppmcl: stopped by signal %d; the images hold the estimate so far\n", int(stopSignal));
-        return ExitInterrupted;
-    }
-    return ExitOk;
+    return stopSignal() ? ExitInterrupted : ExitOk;
 }
 
 } // namespace

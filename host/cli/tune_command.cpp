@@ -3,6 +3,7 @@
 // and is repeated; the median decides. The best is stored for `render`.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "device/tuning_cache.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
+#include "util/atomic_file.h"
 
 namespace ppmcl {
 namespace {
@@ -55,26 +57,35 @@ int runTune(const TuneOptions& o) {
     }
     auto start = std::chrono::steady_clock::now();
     auto spent = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    installStopHandler();
     int status = withOpenCl([&]() -> int {
         OpenClContext opencl(o.device);
         std::printf("# %s on %s: %s photons per run, median of %d runs, budget %.0f s\n", o.scenePath.c_str(),
                     opencl.description().name.c_str(), formatCount(photons).c_str(), o.repeat, budget);
         std::printf("%10s %11s %14s %14s\n", "batch", "work-group", "photons/s", "spread");
+        std::fflush(stdout);
         Tuning best;
         bool outOfTime = false;
         for (uint64_t batch : batches) {
             for (uint64_t group : groups) {
                 std::vector<double> rates;
                 // Run 0 warms up (the driver compiles kernels at first launch); then `repeat` runs.
-                for (int r = 0; r <= o.repeat && !outOfTime; ++r) {
+                // A signal ends the run at its next batch; that run is not measured.
+                for (int r = 0; r <= o.repeat && !outOfTime && !stopSignal(); ++r) {
                     RenderSettings settings = scene.render;
                     settings.photons = photons;
                     settings.batch = batch;
                     settings.workGroupSize = int(group);
                     Renderer renderer(scene, settings, opencl);
                     renderer.begin();
-                    while (!renderer.finished()) renderer.step(batch);
-                    if (r > 0) rates.push_back(renderer.stats().photonsPerSecond());
+                    while (!renderer.finished() && !stopSignal()) renderer.step(batch);
+                    if (stopSignal()) break;
+                    if (r > 0) {
+                        rates.push_back(renderer.stats().photonsPerSecond());
+                        std::fprintf(stderr, "tune: batch %s, work-group %s, run %d/%d: %.0f photons/s\n",
+                                     formatCount(double(batch)).c_str(), group ? std::to_string(group).c_str() : "driver", r,
+                                     o.repeat, rates.back());
+                    }
                     outOfTime = spent() > budget;
                 }
                 if (rates.empty()) continue;
@@ -83,22 +94,36 @@ int runTune(const TuneOptions& o) {
                 std::printf("%10s %11s %14.0f %13.1f%%\n", formatCount(double(batch)).c_str(),
                             group ? std::to_string(group).c_str() : "driver", median,
                             100.0 * (rates.back() - rates.front()) / median);
+                std::fflush(stdout);
                 if (median > best.photonsPerSecond) best = {batch, int(group), median, o.scenePath};
             }
+        }
+        std::string found = best.batch == 0 ? std::string() : "batch " + formatCount(double(best.batch)) + ", work-group " +
+                                                                  (best.workGroupSize ? std::to_string(best.workGroupSize) : "driver") +
+                                                                  ", " + std::to_string(std::llround(best.photonsPerSecond)) + " photons/s";
+        if (stopSignal()) {
+            // Not stored: the configurations not measured might have been faster.
+            std::printf("# stopped by signal %d: configurations after the last row were not measured; nothing stored in %s%s\n",
+                        stopSignal(), tuningCachePath().c_str(), found.empty() ? "" : ("; the best measured: " + found).c_str());
+            return ExitInterrupted;
         }
         if (outOfTime) std::printf("# the budget ran out; configurations after the last row were not measured\n");
         if (best.batch == 0) {
             std::cerr << "ppmcl: the budget allowed no measurement; give a larger --budget\n";
             return ExitBadInput;
         }
-        saveTuning(opencl.description().name, best);
-        std::printf("best: batch %s, work-group %s, %.0f photons/s; stored in %s\n", formatCount(double(best.batch)).c_str(),
-                    best.workGroupSize ? std::to_string(best.workGroupSize).c_str() : "driver", best.photonsPerSecond,
-                    tuningCachePath().c_str());
+        try {
+            saveTuning(opencl.description().name, best);
+        } catch (const OutputError& e) {
+            std::printf("best: %s; not stored\n", found.c_str());
+            std::fflush(stdout);
+            std::cerr << "ppmcl: " << e.what() << "\n";
+            return ExitCannotWrite;
+        }
+        std::printf("best: %s; stored in %s\n", found.c_str(), tuningCachePath().c_str());
         return ExitOk;
     });
-    if (status != ExitOk) return status;
-    return ExitOk;
+    return status;
 }
 
 } // namespace

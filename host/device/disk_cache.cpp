@@ -8,6 +8,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "util/atomic_file.h"
+
 namespace ppmcl {
 
 namespace fs = std::filesystem;
@@ -50,13 +52,11 @@ void storeProgramBinary(const std::string& key, const std::vector<unsigned char>
     std::error_code ec;
     fs::path path = programPath(key);
     fs::create_directories(path.parent_path(), ec);
-    fs::path temporary = path.string() + ".partial-" + std::to_string(getpid());
-    {
-        std::ofstream out(temporary, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(binary.data()), std::streamsize(binary.size()));
-        if (!out) { fs::remove(temporary, ec); return; }
+    try {
+        writeFileAtomically(path.string(), std::string_view(reinterpret_cast<const char*>(binary.data()), binary.size()));
+    } catch (const OutputError&) {
+        // A cache that cannot be written is only a lost optimisation; the program is built.
     }
-    fs::rename(temporary, path, ec);
 }
 
 } // namespace ppmcl

@@ -1,8 +1,7 @@
 #include "device/tuning_cache.h"
 
 #include "device/disk_cache.h"
-
-#include <unistd.h>
+#include "util/atomic_file.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -48,10 +47,9 @@ void saveTuning(const std::string& deviceName, const Tuning& t) {
     all[deviceName] = {{"batch", t.batch}, {"work_group", t.workGroupSize}, {"photons_per_second", t.photonsPerSecond},
                        {"scene", t.scene}};
     fs::path path = tuningCachePath();
-    fs::create_directories(path.parent_path());
-    fs::path temporary = path.string() + ".partial-" + std::to_string(getpid());
-    std::ofstream(temporary) << all.dump(2) << "\n";
-    fs::rename(temporary, path);
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec); // if it failed, writing says why
+    writeFileAtomically(path.string(), all.dump(2) + "\n");
 }
 
 } // namespace ppmcl

@@ -16,7 +16,7 @@ struct Tuning {
 
 std::string tuningCachePath();
 std::optional<Tuning> loadTuning(const std::string& deviceName);
-// Atomic replace of the file; other devices' entries are kept.
+// Replaces the file whole or not at all, keeping other devices' entries; throws OutputError.
 void saveTuning(const std::string& deviceName, const Tuning& tuning);
 
 } // namespace ppmcl

@@ -1,13 +1,14 @@
 #include "film/image.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
+
+#include "util/atomic_file.h"
 
 namespace ppmcl {
 
@@ -27,25 +28,21 @@ static std::string extension(const std::string& path) {
 void checkOutputPath(const std::string& path) {
     std::string e = extension(path);
     if (e != ".exr" && e != ".png") throw std::runtime_error(path + ": expected an output file ending in .exr or .png");
-    checkOutputDirectory(path);
-}
-
-void checkOutputDirectory(const std::string& path) {
-    fs::path directory = fs::path(path).parent_path();
-    if (directory.empty()) directory = ".";
-    if (!fs::is_directory(directory)) throw std::runtime_error(path + ": directory " + directory.string() + " does not exist");
-    if (access(directory.c_str(), W_OK) != 0) throw std::runtime_error(path + ": directory " + directory.string() + " is not writable");
+    checkOutputFile(path);
 }
 
 void writeImage(const Image& image, const std::string& path, const std::map<std::string, std::string>& metadata) {
     bool exr = extension(path) == ".exr";
-    fs::path target(path);
-    fs::path temporary = target.parent_path() / ("." + target.filename().string() + ".partial-" + std::to_string(getpid()));
+    // Encoded in memory and written by writeFileAtomically, which checks every write: OIIO's
+    // PNG writer does not report a full disk, and left a 0-byte file over the old image.
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput memory(encoded);
     auto output = OIIO::ImageOutput::create(exr ? "openexr" : "png");
-    if (!output) throw std::runtime_error(path + ": OpenImageIO has no writer for this format");
+    if (!output || !output->supports("ioproxy"))
+        throw OutputError(path + ": this OpenImageIO cannot encode " + (exr ? "EXR" : "PNG") + " in memory");
     OIIO::ImageSpec spec(image.width, image.height, 3, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     for (const auto& [key, value] : metadata) spec.attribute(key, value);
-    bool ok = output->open(temporary.string(), spec);
+    bool ok = output->set_ioproxy(&memory) && output->open(path, spec);
     if (ok) {
         if (exr) {
             ok = output->write_image(OIIO::TypeDesc::FLOAT, image.rgb.data());
@@ -57,13 +54,8 @@ void writeImage(const Image& image, const std::string& path, const std::map<std:
         }
         ok = output->close() && ok;
     }
-    std::string error = output->geterror();
-    std::error_code ec;
-    if (ok) fs::rename(temporary, target, ec);
-    if (!ok || ec) {
-        fs::remove(temporary, ec);
-        throw std::runtime_error(path + ": cannot write the image: " + (error.empty() ? ec.message() : error));
-    }
+    if (!ok || encoded.empty()) throw OutputError(path + ": cannot encode the image: " + output->geterror());
+    writeFileAtomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 
 Image readImage(const std::string& path) {

@@ -15,15 +15,13 @@ struct Image {
     const float* pixel(int x, int y) const { return &rgb[(size_t(y) * width + x) * 3]; }
 };
 
-// Written to a temporary file beside `path` and renamed over it, so a failure never leaves a
-// half-written file. Throws std::runtime_error naming the file.
+// Replaces `path` whole or not at all (util/atomic_file.h); throws OutputError naming the file.
 void writeImage(const Image& image, const std::string& path,
                 const std::map<std::string, std::string>& metadata = {});
 Image readImage(const std::string& path);
 
-// Throws std::runtime_error if the directory `path` would be written in is missing or not
-// writable: checked before a render starts, not after. checkOutputPath also wants .exr/.png.
-void checkOutputDirectory(const std::string& path);
+// Throws if `path` does not end in .exr or .png or could not be written (checkOutputFile):
+// checked before a render starts, not after.
 void checkOutputPath(const std::string& path);
 
 float linearToSrgb(float linear);
