@@ -24,14 +24,17 @@ namespace {
     throw OutputError(path + ": " + what + ": " + std::strerror(error));
 }
 
-// A symlink is followed, so the file it names is replaced and the link kept.
+// A symlink is followed, even one to a file not there yet, so the file it names is written
+// and the link kept.
 fs::path resolveTarget(const std::string& path) {
+    fs::path target = path;
     std::error_code ec;
-    if (fs::is_symlink(path, ec)) {
-        fs::path real = fs::canonical(path, ec);
-        if (!ec) return real;
+    for (int hops = 0; hops < 40 && fs::is_symlink(target, ec); ++hops) {
+        fs::path next = fs::read_symlink(target, ec);
+        if (ec) break;
+        target = next.is_absolute() ? next : target.parent_path() / next;
     }
-    return path;
+    return target;
 }
 
 fs::path directoryOf(const fs::path& target) {
