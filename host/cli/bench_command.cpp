@@ -400,7 +400,7 @@ int runBench(const BenchOptions& o) {
     std::fflush(stdout);
     try {
         if (!o.csv.empty()) writeFileAtomically(o.csv, csv);
-        if (!o.plot.empty()) writePlot(rows, configs, o.plot, o.scenePath);
+        if (!o.plot.empty() && !(stopSignal() && rows.empty())) writePlot(rows, configs, o.plot, o.scenePath);
     } catch (const std::exception& e) {
         std::cerr << "ppmcl: " << e.what() << "\n";
         return ExitCannotWrite;
