@@ -9,27 +9,17 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
+#include "scratch_files.h"
 #include "small_filesystem.h"
 #include "util/atomic_file.h"
 
 using namespace ppmcl;
+using ppmcl::testing::contents;
+using ppmcl::testing::freshDirectory;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path freshDirectory(const std::string& name) {
-    fs::path directory = fs::path(::testing::TempDir()) / ("ppmcl-atomic-" + name + "-" + std::to_string(getpid()));
-    fs::remove_all(directory);
-    fs::create_directories(directory);
-    return directory;
-}
-
-std::string contents(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 std::vector<std::string> temporaries(const fs::path& directory) {
     std::vector<std::string> names;
@@ -65,7 +55,7 @@ std::string killedWriter(const fs::path& path) {
 } // namespace
 
 TEST(AtomicFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
-    fs::path directory = freshDirectory("whole"), target = directory / "figures.json";
+    fs::path directory = freshDirectory("atomic-whole"), target = directory / "figures.json";
     std::ofstream(target) << "old";
     writeFileAtomically(target.string(), "new contents");
     EXPECT_EQ(contents(target), "new contents");
@@ -102,7 +92,7 @@ TEST(AtomicFile, AFullFilesystemKeepsTheOldFile) {
 }
 
 TEST(AtomicFile, ReplacingADirectoryFailsWithItsReason) {
-    fs::path directory = freshDirectory("directory"), target = directory / "out.exr";
+    fs::path directory = freshDirectory("atomic-directory"), target = directory / "out.exr";
     fs::create_directories(target);
     try {
         writeFileAtomically(target.string(), "image");
@@ -114,13 +104,13 @@ TEST(AtomicFile, ReplacingADirectoryFailsWithItsReason) {
 }
 
 TEST(AtomicFile, TheLongestNameTheFilesystemAllowsWorks) {
-    fs::path directory = freshDirectory("long"), target = directory / (std::string(251, 'n') + ".png");
+    fs::path directory = freshDirectory("atomic-long"), target = directory / (std::string(251, 'n') + ".png");
     writeFileAtomically(target.string(), "image");
     EXPECT_EQ(contents(target), "image");
 }
 
 TEST(AtomicFile, AKilledWritersTemporaryIsRemovedByTheNextWriteOfTheSameFile) {
-    fs::path directory = freshDirectory("killed"), target = directory / "render.exr", other = directory / "other.exr";
+    fs::path directory = freshDirectory("atomic-killed"), target = directory / "render.exr", other = directory / "other.exr";
     std::string left = killedWriter(target), otherLeft = killedWriter(other);
     ASSERT_TRUE(fs::exists(left)) << "the killed writer left no temporary to clean up";
     writeFileAtomically(target.string(), "image");
@@ -131,7 +121,7 @@ TEST(AtomicFile, AKilledWritersTemporaryIsRemovedByTheNextWriteOfTheSameFile) {
 }
 
 TEST(AtomicFile, ATemporaryStillBeingWrittenIsKept) {
-    fs::path directory = freshDirectory("live"), target = directory / "render.exr";
+    fs::path directory = freshDirectory("atomic-live"), target = directory / "render.exr";
     AtomicFile snapshot(target.string());
     snapshot.write("snapshot");
     writeFileAtomically(target.string(), "final");
@@ -141,7 +131,7 @@ TEST(AtomicFile, ATemporaryStillBeingWrittenIsKept) {
 }
 
 TEST(AtomicFile, AnUncommittedFileLeavesTheTargetAlone) {
-    fs::path directory = freshDirectory("abandoned"), target = directory / "out.csv";
+    fs::path directory = freshDirectory("atomic-abandoned"), target = directory / "out.csv";
     std::ofstream(target) << "old";
     {
         AtomicFile file(target.string());
@@ -152,7 +142,7 @@ TEST(AtomicFile, AnUncommittedFileLeavesTheTargetAlone) {
 }
 
 TEST(AtomicFile, KeepsTheModeOfTheFileItReplaces) {
-    fs::path directory = freshDirectory("mode"), target = directory / "shared.png";
+    fs::path directory = freshDirectory("atomic-mode"), target = directory / "shared.png";
     std::ofstream(target) << "old";
     fs::permissions(target, fs::perms(0640));
     writeFileAtomically(target.string(), "new");
@@ -165,7 +155,7 @@ TEST(AtomicFile, KeepsTheModeOfTheFileItReplaces) {
 }
 
 TEST(AtomicFile, ASymlinkedOutputReplacesTheFileItNames) {
-    fs::path directory = freshDirectory("symlink"), real = directory / "real.png", link = directory / "link.png";
+    fs::path directory = freshDirectory("atomic-symlink"), real = directory / "real.png", link = directory / "link.png";
     std::ofstream(real) << "old";
     fs::create_symlink(real, link);
     writeFileAtomically(link.string(), "new");
@@ -178,7 +168,7 @@ TEST(AtomicFile, ASymlinkedOutputReplacesTheFileItNames) {
 }
 
 TEST(OutputChecks, RefuseWhatCouldNotBeWritten) {
-    fs::path directory = freshDirectory("checks");
+    fs::path directory = freshDirectory("atomic-checks");
     fs::create_directories(directory / "a-directory.exr");
     auto message = [](const std::string& path) {
         try {
@@ -196,7 +186,7 @@ TEST(OutputChecks, RefuseWhatCouldNotBeWritten) {
 }
 
 TEST(OutputChecks, TheSameFileTwiceIsRefusedHoweverItIsNamed) {
-    fs::path directory = freshDirectory("distinct");
+    fs::path directory = freshDirectory("atomic-distinct");
     std::ofstream(directory / "scene.json") << "{}";
     fs::create_symlink(directory / "out.png", directory / "alias.png");
     fs::path here = fs::current_path();

@@ -6,28 +6,23 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "film/image.h"
 #include "ppmcl_process.h"
+#include "scratch_files.h"
 #include "small_filesystem.h"
 #include "util/atomic_file.h"
 
+using ppmcl::testing::contents;
 using ppmcl::testing::Finished;
+using ppmcl::testing::freshDirectory;
 using ppmcl::testing::PpmclProcess;
 using ppmcl::testing::runPpmcl;
 using ppmcl::testing::SmallFilesystem;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path freshDirectory(const std::string& name) {
-    fs::path directory = fs::path(::testing::TempDir()) / ("ppmcl-outputs-" + name + "-" + std::to_string(getpid()));
-    fs::remove_all(directory);
-    fs::create_directories(directory);
-    return directory;
-}
 
 // A lit floor under a mirror ball, 32x24: a render of 20k photons takes a fraction of a second.
 std::string writeScene(const fs::path& directory) {
@@ -41,11 +36,6 @@ std::string writeScene(const fs::path& directory) {
       "render": {"photons": 20000, "batch": 10000}
     })";
     return path.string();
-}
-
-std::string contents(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // Every name in `directory` other than the ones given: temporaries, *.partial files.
@@ -65,7 +55,7 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 TEST(Outputs, AFullFilesystemFailsTheRenderAndKeepsThePreviousFiles) {
     SmallFilesystem disk("render");
     if (!disk.mounted()) GTEST_SKIP() << disk.whyNot();
-    fs::path work = freshDirectory("full"), good = work / "good.png";
+    fs::path work = freshDirectory("outputs-full"), good = work / "good.png";
     std::string scene = writeScene(work);
     ASSERT_EQ(runPpmcl("render " + scene + " -o " + good.string() + " --quiet").exitCode, 0);
     fs::path png = disk.path() / "out.png", stats = disk.path() / "stats.json";
@@ -86,7 +76,7 @@ TEST(Outputs, AFullFilesystemFailsTheRenderAndKeepsThePreviousFiles) {
 TEST(Outputs, TuneOnAFullFilesystemKeepsEveryStoredDevice) {
     SmallFilesystem disk("tune");
     if (!disk.mounted()) GTEST_SKIP() << disk.whyNot();
-    fs::path work = freshDirectory("tune-full"), cache = disk.path() / "ppmcl" / "tuning.json";
+    fs::path work = freshDirectory("outputs-tune-full"), cache = disk.path() / "ppmcl" / "tuning.json";
     fs::create_directories(cache.parent_path());
     std::string stored = R"({"Another device": {"batch": 65536, "work_group": 64, "photons_per_second": 1e6, "scene": "x"}})";
     std::ofstream(cache) << stored;
@@ -103,7 +93,7 @@ TEST(Outputs, TuneOnAFullFilesystemKeepsEveryStoredDevice) {
 TEST(Outputs, AFailedSnapshotIsReportedAndTheRenderGoesOn) {
     SmallFilesystem disk("snapshot", "256k");
     if (!disk.mounted()) GTEST_SKIP() << disk.whyNot();
-    fs::path work = freshDirectory("snapshot"), out = disk.path() / "progress.exr";
+    fs::path work = freshDirectory("outputs-snapshot"), out = disk.path() / "progress.exr";
     ASSERT_TRUE(disk.fill());
     PpmclProcess render("render " + writeScene(work) + " --photons 100G --batch 10k --snapshot-every 0.01s -o " + out.string() +
                         " --quiet");
@@ -120,7 +110,7 @@ TEST(Outputs, AFailedSnapshotIsReportedAndTheRenderGoesOn) {
 }
 
 TEST(Outputs, StatsJsonNamingAnImageOrTheSceneIsRefusedBeforeTheWork) {
-    fs::path work = freshDirectory("same");
+    fs::path work = freshDirectory("outputs-same");
     std::string scene = writeScene(work), sceneText = contents(scene);
     fs::path image = work / "out.png";
     std::ofstream(image) << "an image";
@@ -135,7 +125,7 @@ TEST(Outputs, StatsJsonNamingAnImageOrTheSceneIsRefusedBeforeTheWork) {
 }
 
 TEST(Outputs, DirectoriesAsOutputsAreRefusedBeforeTheWork) {
-    fs::path work = freshDirectory("directories"), reference = work / "reference.exr";
+    fs::path work = freshDirectory("outputs-directories"), reference = work / "reference.exr";
     std::string scene = writeScene(work);
     ppmcl::writeImage(ppmcl::Image(32, 24), reference.string());
     fs::create_directories(work / "taken.exr");
@@ -158,7 +148,7 @@ TEST(Outputs, DirectoriesAsOutputsAreRefusedBeforeTheWork) {
 }
 
 TEST(Outputs, TheLongestFileNamesAreWritten) {
-    fs::path work = freshDirectory("long");
+    fs::path work = freshDirectory("outputs-long");
     std::string stem(251, 'n');
     fs::path png = work / (stem + ".png"), exr = work / (stem + ".exr"), stats = work / (std::string(250, 's') + ".json");
     Finished r = runPpmcl("render " + writeScene(work) + " -o " + png.string() + " -o " + exr.string() + " --stats-json " +
@@ -170,7 +160,7 @@ TEST(Outputs, TheLongestFileNamesAreWritten) {
 }
 
 TEST(Outputs, TheNextRenderRemovesTheTemporaryOfAKilledOne) {
-    fs::path work = freshDirectory("killed"), out = work / "out.exr";
+    fs::path work = freshDirectory("outputs-killed"), out = work / "out.exr";
     std::string scene = writeScene(work);
     // Killed in the middle of writing, as by SIGKILL during a snapshot.
     pid_t child = fork();
@@ -189,7 +179,7 @@ TEST(Outputs, TheNextRenderRemovesTheTemporaryOfAKilledOne) {
 }
 
 TEST(Outputs, AnInterruptedBenchWritesWhatWasMeasured) {
-    fs::path work = freshDirectory("bench-stop"), reference = work / "reference.exr", csv = work / "bench.csv";
+    fs::path work = freshDirectory("outputs-bench-stop"), reference = work / "reference.exr", csv = work / "bench.csv";
     std::string scene = writeScene(work);
     ASSERT_EQ(runPpmcl("render " + scene + " --photons 100k -o " + reference.string() + " --quiet").exitCode, 0);
     // The second budget is out of reach: the signal comes while it is being rendered.
@@ -207,7 +197,7 @@ TEST(Outputs, AnInterruptedBenchWritesWhatWasMeasured) {
 }
 
 TEST(Outputs, AnInterruptedTuneSaysItStoredNothing) {
-    fs::path work = freshDirectory("tune-stop"), cache = work / "cache";
+    fs::path work = freshDirectory("outputs-tune-stop"), cache = work / "cache";
     // Far more configurations than run before the signal arrives: the same batch, many times.
     std::string batches = "10k";
     for (int i = 0; i < 200; ++i) batches += ",10k";
