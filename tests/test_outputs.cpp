@@ -95,8 +95,9 @@ TEST(Outputs, AFailedSnapshotIsReportedAndTheRenderGoesOn) {
     if (!disk.mounted()) GTEST_SKIP() << disk.whyNot();
     fs::path work = freshDirectory("outputs-snapshot"), out = disk.path() / "progress.exr";
     ASSERT_TRUE(disk.fill());
-    PpmclProcess render("render " + writeScene(work) + " --photons 100G --batch 10k --snapshot-every 0.01s -o " + out.string() +
-                        " --quiet");
+    // --time only bounds a regression that never reports the failure (0-byte files, as before).
+    PpmclProcess render("render " + writeScene(work) + " --photons 100G --time 60s --batch 10k --snapshot-every 0.01s -o " +
+                        out.string() + " --quiet");
     ASSERT_TRUE(render.waitForLine("snapshot not written, the render goes on")) << render.finish().output;
     disk.empty(); // room again: the render, still going, can write the final image
     render.signal(SIGINT);
@@ -182,9 +183,9 @@ TEST(Outputs, AnInterruptedBenchWritesWhatWasMeasured) {
     fs::path work = freshDirectory("outputs-bench-stop"), reference = work / "reference.exr", csv = work / "bench.csv";
     std::string scene = writeScene(work);
     ASSERT_EQ(runPpmcl("render " + scene + " --photons 100k -o " + reference.string() + " --quiet").exitCode, 0);
-    // The second budget is out of reach: the signal comes while it is being rendered.
-    PpmclProcess bench("bench " + scene + " --reference " + reference.string() + " --photons 10k,100G --csv " + csv.string());
-    ASSERT_TRUE(bench.waitForLine("bench: default, repeat 1/1: 10.0k photons")) << bench.finish().output;
+    // The signal comes while the second budget is being rendered, long before it is reached.
+    PpmclProcess bench("bench " + scene + " --reference " + reference.string() + " --time 0.05s,60s --csv " + csv.string());
+    ASSERT_TRUE(bench.waitForLine("bench: default, repeat 1/1:")) << bench.finish().output;
     bench.signal(SIGINT);
     Finished r = bench.finish();
     EXPECT_EQ(r.exitCode, 130) << r.output;
@@ -193,7 +194,7 @@ TEST(Outputs, AnInterruptedBenchWritesWhatWasMeasured) {
     std::vector<std::string> lines;
     for (std::string line; std::getline(in, line);) lines.push_back(line);
     ASSERT_EQ(lines.size(), 2u) << r.output; // the header and the one budget reached
-    EXPECT_EQ(lines[1].rfind("\"default\",10000,", 0), 0u) << lines[1];
+    EXPECT_EQ(lines[1].rfind("\"default\",0.05,", 0), 0u) << lines[1];
 }
 
 TEST(Outputs, AnInterruptedTuneSaysItStoredNothing) {
