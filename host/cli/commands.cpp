@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <signal.h>
+
+#include <atomic>
 #include <iostream>
 #include <new>
 
@@ -29,6 +32,26 @@ int reportFailure() {
         return ExitInternal;
     }
 }
+
+namespace {
+std::atomic<int> requestedStop{0};
+extern "C" void requestStop(int signal) {
+    requestedStop = signal;
+    struct sigaction defaults {}; // a second SIGINT or SIGTERM, of either kind, ends the process
+    defaults.sa_handler = SIG_DFL;
+    sigaction(SIGINT, &defaults, nullptr);
+    sigaction(SIGTERM, &defaults, nullptr);
+}
+} // namespace
+
+void installStopHandler() {
+    struct sigaction action {};
+    action.sa_handler = requestStop;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+}
+
+int stopSignal() { return requestedStop; }
 
 int withOpenCl(const std::function<int()>& body) {
     try {

@@ -14,6 +14,12 @@ namespace ppmcl {
 // Call it inside a catch block: it rethrows the exception in flight to tell which it is.
 int reportFailure();
 
+// After this, SIGINT and SIGTERM only ask the command to stop (stopSignal() turns non-zero):
+// it ends its current batch, writes what it has and returns ExitInterrupted. A second signal
+// ends the process at once, which the atomic output files survive.
+void installStopHandler();
+int stopSignal();
+
 // Runs `body`; a failure ends the progress line on a terminal, then is reported as reportFailure does.
 int withOpenCl(const std::function<int()>& body);
 
@@ -22,11 +28,14 @@ CLI::Validator nonEmpty(const std::string& expected);
 // --device, as every command that opens one takes it.
 void addDeviceOption(CLI::App* command, std::string& device);
 
-// Wraps what reading or checking a file the user named throws (std::runtime_error naming the
-// file) as a UsageError: bad input, exit 2, rather than an internal error.
+// Wraps what reading or checking a file the user named throws (std::runtime_error or an
+// OutputError naming the file) as a UsageError: bad input, exit 2, rather than an internal
+// error or a failed write.
 template <typename Function> auto asUsageError(const std::string& context, Function&& function) {
     try {
         return function();
+    } catch (const OutputError& e) {
+        throw UsageError(context.empty() ? e.what() : context + ": " + e.what());
     } catch (const Error&) {
         throw;
     } catch (const std::runtime_error& e) {

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "util/atomic_file.h"
+
 namespace ppmcl {
 
 namespace fs = std::filesystem;
@@ -79,14 +81,11 @@ fs::path programPath(const std::string& key) { return fs::path(cacheDirectory())
 void writeEntryFile(const fs::path& path, const std::vector<unsigned char>& bytes) {
     std::error_code ec;
     fs::create_directories(path.parent_path(), ec);
-    fs::path temporary = path.string() + ".partial-" + std::to_string(getpid());
-    {
-        std::ofstream out(temporary, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        if (!out) { fs::remove(temporary, ec); return; }
+    try {
+        writeFileAtomically(path.string(), std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    } catch (const OutputError&) {
+        // A cache that cannot be written is only a lost optimisation; the program is built.
     }
-    fs::rename(temporary, path, ec);
-    if (ec) fs::remove(temporary, ec);
 }
 
 } // namespace
