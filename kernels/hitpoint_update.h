@@ -21,11 +21,21 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
         /* R^2 can underflow to 0 (alpha counting with small alpha shrinks as k^(1 - 1/alpha)):
          * such a HitPoint is frozen rather than handed phi / 0. */
         if (distance2 > radius2 || radius2 <= 0.0f) return;
+#ifdef RACE_WINDOW_FOR_TESTS
+        /* Tests only: hold k until another work-item takes it (or the window ends), so that
+         * the exchange below loses and the retry runs even where races are rare (PoCL). */
+        for (uint spin = 0; spin < RACE_WINDOW_FOR_TESTS && *count == k; ++spin) {
+        }
+#endif
         /* A saturated count freezes the radius instead of wrapping to R0. */
         if (k == COUNT_SATURATED || atomic_cmpxchg(count, k, k + 1) == k) {
             ADD_TO_BATCH_SUM(state, flux / radius2);
             return;
         }
+#ifdef COUNT_LOST_EXCHANGES_FOR_TESTS
+        /* Tests only: batchCount is unused by the per-photon rule, so it can count lost races. */
+        atomic_inc((volatile __global uint*)&state->batchCount);
+#endif
     }
 #else
     if (distance2 > state->radius2) return;

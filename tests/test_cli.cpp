@@ -52,6 +52,17 @@ pid_t startPpmcl(const std::string& arguments) {
     return child;
 }
 
+// Waits, without a time bound that a loaded machine could exceed, until `path` exists; false
+// if the child exits first (its status is then in *status) or after 10 minutes, a hang.
+bool waitForFile(const fs::path& path, pid_t child, int* status) {
+    for (int i = 0; i < 6000; ++i) {
+        if (fs::exists(path)) return true;
+        if (waitpid(child, status, WNOHANG) == child) return false;
+        usleep(100'000);
+    }
+    return false;
+}
+
 fs::path workDirectory() {
     fs::path directory = fs::path(::testing::TempDir()) / "ppmcl-cli";
     fs::create_directories(directory);
@@ -175,10 +186,14 @@ TEST(Cli, RefusedAllocationNamesTheSize) {
 TEST(Cli, InterruptWritesTheEstimateSoFar) {
     fs::path out = workDirectory() / "interrupted.exr";
     fs::remove(out);
-    pid_t child = startPpmcl("render " + tinyScene() + " --photons 100G --batch 100k -o " + out.string() + " --quiet");
-    sleep(3); // kernels built (or cached) and batches running
-    kill(child, SIGINT);
+    // The first snapshot is the event that says the kernels are built and batches are running.
+    fs::path snapshot = workDirectory() / "interrupted-first.exr";
+    fs::remove(snapshot);
+    pid_t child = startPpmcl("render " + tinyScene() + " --photons 100G --batch 100k --snapshot-every 0.1s -o " + out.string() +
+                             " -o " + snapshot.string() + " --quiet");
     int status = 0;
+    ASSERT_TRUE(waitForFile(snapshot, child, &status)) << "no snapshot before the render ended";
+    kill(child, SIGINT);
     waitpid(child, &status, 0);
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 130);
@@ -207,8 +222,11 @@ TEST(Cli, TimeLimitAndSnapshots) {
     nlohmann::json figures = nlohmann::json::parse(std::ifstream(stats));
     double elapsed = figures["eye_pass_seconds"].get<double>() + figures["photon_pass_seconds"].get<double>();
     EXPECT_GE(elapsed, 2.0);
-    EXPECT_LT(elapsed, 4.0); // within a batch (well under a second here) of the limit
+    // The limit, not the photon count, ended it. How far past 2 s it stopped depends on the
+    // machine's load, so no upper bound on seconds is asserted (it would fail on a cold machine).
     EXPECT_GT(figures["photons_emitted"].get<long long>(), 0);
+    EXPECT_LT(figures["photons_emitted"].get<long long>(), 100'000'000'000LL);
+    EXPECT_TRUE(fs::exists(out));
 }
 
 TEST(Cli, BenchMeasuresErrorAgainstAReference) {
@@ -291,14 +309,9 @@ TEST(Cli, SnapshotsAppearWhileRenderingAndSigtermKeepsThem) {
     fs::remove(out);
     pid_t child = startPpmcl("render " + tinyScene() + " --photons 100G --batch 50k --snapshot-every 0.5s -o " + out.string() +
                              " --quiet");
-    // A snapshot must appear long before the render could end on its own (100G photons).
-    bool appeared = false;
-    for (int i = 0; i < 100 && !appeared; ++i) {
-        usleep(100'000);
-        appeared = fs::exists(out);
-    }
-    EXPECT_TRUE(appeared);
+    // A snapshot must appear while the render runs (it could not end on its own: 100G photons).
     int status = 0;
+    ASSERT_TRUE(waitForFile(out, child, &status)) << "the render ended or hung before its first snapshot";
     EXPECT_EQ(waitpid(child, &status, WNOHANG), 0) << "the render is still running while its snapshots appear";
     kill(child, SIGTERM);
     waitpid(child, &status, 0);

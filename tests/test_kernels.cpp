@@ -6,6 +6,7 @@
 #include <random>
 
 #include "accel/kdtree.h"
+#include "host_reference.h"
 #include "opencl_fixture.h"
 #include "kernels/shared/estimator.h"
 #include "kernels/shared/geometry.h"
@@ -15,16 +16,8 @@
 
 using namespace ppmcl;
 using namespace ppmcl::testing;
-using dvec = std::array<double, 3>;
 
 namespace {
-
-float4 f4(double x, double y, double z, double w = 0) { return float4{float(x), float(y), float(z), float(w)}; }
-dvec d3(float4 v) { return {v.x, v.y, v.z}; }
-double dotd(dvec a, dvec b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-dvec sub(dvec a, dvec b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-dvec crossd(dvec a, dvec b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-dvec unit(dvec a) { double l = std::sqrt(dotd(a, a)); return {a[0] / l, a[1] / l, a[2] / l}; }
 
 // Reference ray-primitive distance in double; `ambiguous` when the ray passes within a
 // relative 1e-4 of an edge or grazes, where float and double may rightly disagree.
@@ -425,4 +418,41 @@ TEST(Kernels, GuidedBounceCarriesTheCosineWeightIntoEveryRegion) {
     double coneMeasure = cosineMeasure(regions[0].contains);
     EXPECT_GT(inCone, 1.5 * coneMeasure * n) << "the ball's cone (" << coneMeasure << " of the cosine measure) gets more";
     for (int i = 0; i < n; ++i) ASSERT_GE(d[i].y * (d[i].w > 0), 0.0f) << "a live photon leaves above the floor";
+}
+
+// The per-photon rule under real contention. RACE_WINDOW_FOR_TESTS makes each work-item hold
+// the count it read until another work-item takes it, so the compare-exchange loses and the
+// retry path runs (without it PoCL loses about 5 exchanges in 4M); COUNT_LOST_EXCHANGES_FOR_TESTS
+// counts the losses. Photons at a fixed distance d are accepted while d^2 <= R^2(k), so the
+// sequential algorithm stops at exactly `stop` photons, whatever their order, with the sum of
+// 1 / R^2(k) over k < stop. An update that accepts against a count it read before another
+// work-item took it (a read, then atomic_inc) overshoots the count and sums stale radii.
+TEST(Kernels, PerPhotonExchangeRetriesLostRacesAndMatchesTheSequentialRule) {
+    cl::Program program =
+        buildUnitTestProgram("-D UPDATE_PER_PHOTON -D RACE_WINDOW_FOR_TESTS=20000 -D COUNT_LOST_EXCHANGES_FOR_TESTS");
+    cl::Kernel feed(program, "feedOneHitPoint");
+    RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
+    auto radius2 = [&](unsigned k) {
+        return radius2AfterPhotons(k, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+    };
+    const unsigned stop = 3000, photons = 30000;
+    ASSERT_GT(radius2(stop - 1), radius2(stop));
+    float distance2 = 0.5f * (radius2(stop - 1) + radius2(stop));
+    double sequential = 0;
+    for (unsigned k = 0; k < stop; ++k) sequential += 1.0 / radius2(k);
+    cl::Buffer table = buffer(schedule.radius2);
+    unsigned lostInAll = 0;
+    for (int repeat = 0; repeat < 3; ++repeat) {
+        cl::Buffer state = buffer(std::vector<HitPointState>(1));
+        run(feed, photons, state, distance2, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a,
+            schedule.b, cl_uint(photons));
+        HitPointState s = read<HitPointState>(state, 1)[0];
+        lostInAll += s.batchCount;
+        EXPECT_EQ(s.count, stop) << "repeat " << repeat << ", " << s.batchCount << " exchanges lost";
+        // Float division on the device (2.5 ulp in OpenCL) against the host's; summation order.
+        EXPECT_NEAR(batchSum(s, 0) / sequential, 1.0, 1e-6) << "repeat " << repeat;
+    }
+    // Two PoCL threads give about one lost exchange per accepted photon with the window.
+    std::printf("lost exchanges in 3 runs of %u photons (%u accepted each): %u\n", photons, stop, lostInAll);
+    EXPECT_GT(lostInAll, 0u) << "no race happened: the retry path was not tested";
 }

@@ -169,15 +169,26 @@ TEST(Render, FloatSumsGiveTheDoubleSumsImage) {
 
 TEST(Render, BatchSizeDoesNotChangeTheImage) {
     // Photon i gets the same random numbers whatever the batch it falls in; the batch rule's
-    // shrink schedule differs, which the estimate must not notice beyond the noise.
+    // shrink schedule differs, which the estimate must not notice beyond the noise. Direct light
+    // by photons, so that the photons make the image (by shadow rays this floor has no photon pass).
     Scene scene = floorScene();
     RenderSettings a = scene.render, b = scene.render;
     a.photons = b.photons = 2'000'000;
     a.batch = 2'000'000;
     b.batch = 100'000;
     b.update = a.update = UpdateRule::Batch;
-    ImageError error = compareImages(blockMeans(render(scene, b), 4), blockMeans(render(scene, a), 4));
-    EXPECT_LT(error.relMse, 1e-3);
+    a.direct = b.direct = DirectLight::Photons;
+    Renderer renderer(scene, b, ppmcl::testing::context());
+    renderer.begin();
+    while (!renderer.finished()) renderer.step(b.batch);
+    EXPECT_GT(renderer.stats().photonsAccepted, 0u);
+    Image small = renderer.snapshot(), large = render(scene, a);
+    RenderSettings otherSeed = a;
+    otherSeed.seed += 1;
+    double error = compareImages(blockMeans(small, 4), blockMeans(large, 4)).relMse;
+    double noise = compareImages(blockMeans(render(scene, otherSeed), 4), blockMeans(large, 4)).relMse;
+    std::printf("4x4 block relMSE: batch 100k vs 2M %.2e, another seed %.2e\n", error, noise);
+    EXPECT_LT(error, 1e-3);
 }
 
 TEST(Skips, NoSkipGivesTheSameImage) {
@@ -210,9 +221,15 @@ TEST(Skips, PhotonPassIsSkippedWhereNothingCanBounceLight) {
 }
 
 TEST(Skips, BlackSurfacesStoreNoHitPoints) {
-    Scene scene = smallSphere();
-    scene.materials[scene.primitives[0].type == PRIMITIVE_QUAD ? scene.primitives[0].material : scene.primitives[1].material].color =
-        float4{0, 0, 0, 0};
+    // A black diffuse ball on a grey floor: the ball's HitPoints are not stored, the floor's
+    // image (lit by photons, direct light included) must not change.
+    Scene scene = parseScene(R"({
+      "camera": {"eye": [0, 2.2, 6.5], "look_at": [0, 0.8, 0], "fov_y": 40, "width": 64, "height": 48},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.75, 0.75, 0.75]}, "black": {"type": "diffuse", "albedo": [0, 0, 0]}},
+      "shapes": [{"type": "quad", "corner": [-8, 0, -8], "edge1": [0, 0, 16], "edge2": [16, 0, 0], "material": "floor"},
+                 {"type": "sphere", "center": [0, 1, 0], "radius": 1, "material": "black"}],
+      "lights": [{"type": "point", "position": [4, 6, 3], "intensity": [100, 100, 100]}],
+      "render": {"initial_radius": 0.1, "batch": 100000, "update": "batch", "direct": "photons"}})", "black-ball.json");
     RenderSettings skipping = scene.render, storing = scene.render;
     skipping.photons = storing.photons = 200'000;
     storing.skips.zeroWeight = false;
@@ -222,7 +239,12 @@ TEST(Skips, BlackSurfacesStoreNoHitPoints) {
     EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints / 10);
     while (!a.finished()) a.step(skipping.batch);
     while (!b.finished()) b.step(storing.batch);
-    EXPECT_LT(compareImages(a.snapshot(), b.snapshot()).relMse, 1e-9);
+    Image skipped = a.snapshot(), stored = b.snapshot();
+    double sum = 0;
+    for (float v : skipped.rgb) sum += v;
+    EXPECT_GT(sum, 0.0) << "the floor is lit: the comparison is not of two black images";
+    EXPECT_GT(a.stats().photonsAccepted, 0u);
+    EXPECT_LT(compareImages(skipped, stored).relMse, 1e-9);
 }
 
 TEST(Skips, SecondBuildComesFromTheProgramCache) {

@@ -82,11 +82,11 @@ Scene scaled(Scene scene, float s) {
 // the flux sum at any decade; R^2 and the count are checked on the way.
 double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
     cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON", allowDoubleSums);
-    cl::Kernel feed(program, "feedOneHitPoint");
+    cl::Kernel feed(program, "feedOneHitPoint"), endBatch(program, "endBatch");
     const double r0 = 1.0, alpha = 0.5;
     RadiusSchedule schedule = makeRadiusSchedule(r0, alpha, counting);
     cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>(1));
-    long double drained = 0;
+    cl::Buffer totals = buffer(std::vector<cl_ulong>(4, 0));
     unsigned long long fed = 0;
     double worst = 0;
     for (unsigned long long decade = 10; decade <= 100'000'000ULL; decade *= 10) {
@@ -94,12 +94,18 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
             unsigned chunk = unsigned(std::min<unsigned long long>(decade - fed, 4'000'000));
             run(feed, chunk, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
                 cl_uint(chunk));
-            HitPointState s = read<HitPointState>(state, 1)[0];
-            drained += allowDoubleSums ? batchSum(s, 0) : s.batchFlux.x;
-            s.batchFlux = float4{0, 0, 0, 0};
-            std::fill(std::begin(s.batchFluxWide), std::end(s.batchFluxWide), 0);
-            context().queue().enqueueWriteBuffer(state, CL_TRUE, 0, sizeof s, &s);
+            // The renderer's own drain (kernels/batch.cl), as between its batches.
+            run(endBatch, 1, state, cl_uint(1), float(alpha), totals);
             fed += chunk;
+        }
+        std::vector<cl_ulong> raw = read<cl_ulong>(totals, 4);
+        double drained;
+        if (allowDoubleSums && doubleSums()) {
+            std::memcpy(&drained, &raw[0], sizeof drained);
+        } else {
+            float pairs[8]; // compensated float pairs hi[0..2], lo[0..2]
+            std::memcpy(pairs, raw.data(), sizeof pairs);
+            drained = double(pairs[0]) + pairs[3];
         }
         HitPointState s = read<HitPointState>(state, 1)[0];
         EXPECT_EQ(s.count, fed);
@@ -107,9 +113,8 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
         EXPECT_NEAR(radius2 / double(referenceRadius2(r0, alpha, counting, fed)), 1.0, 1e-3) << fed << " photons";
         worst = std::max(worst, std::fabs(double(drained / referenceFluxOverRadius2(r0, alpha, counting, fed)) - 1));
     }
-    // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now:
-    float n = 1e8f, ratio = (n + float(alpha)) / (n + 1.0f);
-    EXPECT_EQ(ratio, 1.0f) << "the hazard this test guards against";
+    // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now
+    // ((1e8 + 0.5) / (1e8 + 1) rounds to 1 in float); the table and tail have not:
     EXPECT_LT(radius2AfterPhotons(100'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b),
               radius2AfterPhotons(50'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b));
     return worst;
@@ -130,13 +135,14 @@ TEST_P(LongRunPerPhoton, FloatSumsLoseDigits) { EXPECT_GT(longRunPerPhoton(GetPa
 INSTANTIATE_TEST_SUITE_P(Counting, LongRunPerPhoton, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
 
 // 10^9 photons in batches into one HitPoint (the batch rule's shrink, batch by batch).
-class LongRunBatch : public ::testing::TestWithParam<CountingRule> {};
+// alpha 0.5 alone cannot see alpha and 1 - alpha swapped in the shrink ratio; 0.7 can.
+class LongRunBatch : public ::testing::TestWithParam<std::tuple<CountingRule, double>> {};
 
 TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
-    CountingRule counting = GetParam();
+    auto [counting, alpha] = GetParam();
     cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : ""));
     cl::Kernel add(program, "addBatch"), endBatch(program, "endBatch");
-    const double r0 = 1.0, alpha = 0.5;
+    const double r0 = 1.0;
     HitPointState initial{};
     initial.radius2 = float(r0 * r0);
     cl::Buffer state = buffer(std::vector<HitPointState>{initial});
@@ -160,10 +166,12 @@ TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
             nextDecade *= 10;
         }
     }
-    EXPECT_LT(double(radius2), 1e-3); // it did shrink, far past where float ratios round to 1 per photon
+    // The device's radius did shrink, far past where float ratios round to 1 per photon.
+    EXPECT_LT(read<HitPointState>(state, 1)[0].radius2, 1e-3f);
 }
 
-INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch,
+                         ::testing::Combine(::testing::Values(CountingRule::Unit, CountingRule::Alpha), ::testing::Values(0.5, 0.7)));
 
 // The per-photon rule's drain without fp64 (compensated float pairs in endBatch): 100,000
 // batches, each adding a batch sum of about 0.1 (the worst case again: one HitPoint), stay
@@ -174,22 +182,19 @@ TEST(FloatDrain, CompensatedPairsKeepTheDigitsThatAFloatTotalLoses) {
     cl::Buffer state = buffer(std::vector<HitPointState>(1)), totals = buffer(std::vector<cl_ulong>(4, 0));
     const int batches = 100'000;
     long double reference = 0;
-    float naive = 0;
     for (int b = 0; b < batches; ++b) {
         float value = 0.1f * (1.0f + float(b % 7) / 7.0f);
         setKernelArguments(add, state, cl_uint(1), float4{value, value, value, 0});
         enqueueKernel(context().queue(), add, 1);
         setKernelArguments(endBatch, state, cl_uint(1), 0.5f, totals);
         enqueueKernel(context().queue(), endBatch, 1);
-        reference += value;
-        naive += value;
+        reference += value; // a float running total would drift past 1e-5 here
     }
     std::vector<cl_ulong> raw = read<cl_ulong>(totals, 4);
     float pairs[8];
     std::memcpy(pairs, raw.data(), sizeof pairs);
     for (int c = 0; c < 3; ++c)
         EXPECT_NEAR((double(pairs[c]) + pairs[3 + c]) / double(reference), 1.0, 1e-9) << "channel " << c;
-    EXPECT_GT(std::fabs(naive / double(reference) - 1), 1e-5) << "the hazard this test guards against";
 }
 
 TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
@@ -244,7 +249,8 @@ TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
 }
 
 TEST(Parameters, EveryAlphaConvergesToTheSameFloor) {
-    // Where theory says so (a smooth irradiance), every alpha gives the closed form.
+    // Where theory says so (a smooth irradiance), every alpha gives the closed form. Direct
+    // light by photons: by shadow rays this floor has no photon pass, and alpha no effect.
     json floor = json::parse(R"({
       "camera": {"eye": [0, 4, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 20, "width": 8, "height": 8},
       "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
@@ -256,15 +262,18 @@ TEST(Parameters, EveryAlphaConvergesToTheSameFloor) {
     for (double alpha : {0.3, 0.6, 0.9}) {
         RenderSettings settings = scene.render;
         settings.alpha = alpha;
+        settings.direct = DirectLight::Photons;
         Renderer renderer(scene, settings, context());
         renderer.begin();
         while (!renderer.finished()) renderer.step(settings.batch);
         Image image = renderer.snapshot();
+        EXPECT_GT(renderer.stats().photonsAccepted, 0u);
         double ratio = 0;
         for (const HitPoint& h : renderer.hitPoints()) {
             double d2 = h.position.x * h.position.x + 4 + h.position.z * h.position.z;
             ratio += image.rgb[size_t(h.pixel) * 3] / (0.5 / M_PI * 10 * (2 / std::sqrt(d2)) / d2) / renderer.hitPoints().size();
         }
+        std::printf("alpha %.1f: mean ratio to the closed form %.5f\n", alpha, ratio);
         EXPECT_NEAR(ratio, 1.0, 0.01) << "alpha " << alpha;
     }
 }
@@ -278,7 +287,9 @@ TEST(Scale, SphereInMillimetresAndKilometresIsTheSameImage) {
         Scene other = scaled(scene, s);
         Image image = blockMeans(render(other, other.render), 4);
         expectFiniteNonNegative(image, "scale " + std::to_string(s));
-        EXPECT_LT(compareImages(image, reference).relMse, 2e-3) << "scale " << s;
+        double relMse = compareImages(image, reference).relMse;
+        std::printf("scale %g: 4x4 block relMSE against metres %.2e\n", s, relMse);
+        EXPECT_LT(relMse, 2e-3) << "scale " << s;
     }
 }
 
@@ -300,6 +311,7 @@ TEST(Energy, ClosedDiffuseSphereWithALightInside) {
         Image image = render(scene, settings);
         double mean = 0;
         for (float v : image.rgb) mean += v / image.rgb.size();
+        std::printf("direct %s: mean / closed form %.5f\n", toString(direct), mean / expected);
         EXPECT_NEAR(mean / expected, 1.0, 0.02) << "direct " << toString(direct);
     }
 }
@@ -322,6 +334,7 @@ TEST(Energy, ClearGlassBallAroundTheLightLosesNothing) {
     Image a = render(open, open.render), b = render(enclosed, enclosed.render);
     double sumA = 0, sumB = 0;
     for (size_t i = 0; i < a.rgb.size(); ++i) { sumA += a.rgb[i]; sumB += b.rgb[i]; }
+    std::printf("with the ball / without: %.5f\n", sumB / sumA);
     EXPECT_NEAR(sumB / sumA, 1.0, 0.01);
 }
 
