@@ -111,26 +111,34 @@ TEST(Render, UpdateRulesAndDirectModesAgreeOnSphere) {
     RenderSettings base = scene.render;
     base.direct = DirectLight::Rays;
     Image reference = blockMeans(render(scene, base), 8);
-    struct Variant { const char* name; RenderSettings settings; };
+    // Bounds about 2.5x the measured differences: 3.3e-4 (batch rule), 4.4e-4 (direct by
+    // photons: the modes' radius blur differs), 8.8e-6 (alpha counting); seed noise 4.2e-6.
+    struct Variant { const char* name; RenderSettings settings; double bound; };
     std::vector<Variant> variants;
     RenderSettings v = base;
     v.update = UpdateRule::Batch;
-    variants.push_back({"batch update", v});
+    variants.push_back({"batch update", v, 1e-3});
     v = base;
     v.direct = DirectLight::Photons;
-    variants.push_back({"direct by photons", v});
+    variants.push_back({"direct by photons", v, 1e-3});
     v = base;
     v.counting = CountingRule::Alpha;
-    variants.push_back({"alpha counting", v});
+    variants.push_back({"alpha counting", v, 3e-5});
     for (const Variant& variant : variants) {
         Image other = blockMeans(render(scene, variant.settings), 8);
         ImageError error = compareImages(other, reference);
-        EXPECT_LT(error.relMse, 2e-3) << variant.name;
+        std::printf("8x8 block relMSE, %s against the default: %.2e\n", variant.name, error.relMse);
+        EXPECT_LT(error.relMse, variant.bound) << variant.name;
     }
-    // The comparison can fail: a scene with a dimmer light is far outside that tolerance.
+    // The comparison can fail: a light 6 % dimmer in every channel is outside 1e-3.
     Scene dimmer = scene;
-    for (Light& light : dimmer.lights) light.radiance.x *= 0.8f, light.power.x *= 0.8f;
-    EXPECT_GT(compareImages(blockMeans(render(dimmer, base), 8), reference).relMse, 5e-3);
+    for (Light& light : dimmer.lights) {
+        light.radiance = float4{light.radiance.x * 0.94f, light.radiance.y * 0.94f, light.radiance.z * 0.94f, 0};
+        light.power = float4{light.power.x * 0.94f, light.power.y * 0.94f, light.power.z * 0.94f, 0};
+    }
+    double dimmerRelMse = compareImages(blockMeans(render(dimmer, base), 8), reference).relMse;
+    std::printf("8x8 block relMSE, 6%% dimmer light: %.2e\n", dimmerRelMse);
+    EXPECT_GT(dimmerRelMse, 1e-3);
 }
 
 TEST(Render, SameSeedSameImage) {
@@ -183,12 +191,10 @@ TEST(Render, BatchSizeDoesNotChangeTheImage) {
     while (!renderer.finished()) renderer.step(b.batch);
     EXPECT_GT(renderer.stats().photonsAccepted, 0u);
     Image small = renderer.snapshot(), large = render(scene, a);
-    RenderSettings otherSeed = a;
-    otherSeed.seed += 1;
+    // Measured 3.0e-6, where another seed differs by 1.8e-4; bound 3e-5.
     double error = compareImages(blockMeans(small, 4), blockMeans(large, 4)).relMse;
-    double noise = compareImages(blockMeans(render(scene, otherSeed), 4), blockMeans(large, 4)).relMse;
-    std::printf("4x4 block relMSE: batch 100k vs 2M %.2e, another seed %.2e\n", error, noise);
-    EXPECT_LT(error, 1e-3);
+    std::printf("4x4 block relMSE: batch 100k vs 2M %.2e\n", error);
+    EXPECT_LT(error, 3e-5);
 }
 
 TEST(Skips, NoSkipGivesTheSameImage) {
@@ -236,7 +242,8 @@ TEST(Skips, BlackSurfacesStoreNoHitPoints) {
     Renderer a(scene, skipping, ppmcl::testing::context()), b(scene, storing, ppmcl::testing::context());
     a.begin();
     b.begin();
-    EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints / 10);
+    EXPECT_GT(a.stats().hitPoints, 0u);
+    EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints * 0.9) << "the ball covers about a sixth of the image";
     while (!a.finished()) a.step(skipping.batch);
     while (!b.finished()) b.step(storing.batch);
     Image skipped = a.snapshot(), stored = b.snapshot();
