@@ -27,14 +27,15 @@ inline double batchSum(const HitPointState& state, int channel) {
 
 inline cl::Program buildUnitTestProgram(std::string options, bool allowDoubleSums = true) {
     if (allowDoubleSums && doubleSums()) options += " -D ACCUMULATE_DOUBLE";
-    static std::string text = [] {
-        std::ifstream in(std::string(PPMCL_SOURCE_DIR) + "/tests/kernels/unit_tests.cl");
+    auto readTestKernel = [](const char* name) {
+        std::ifstream in(std::string(PPMCL_SOURCE_DIR) + "/tests/kernels/" + name);
         std::stringstream s;
         s << in.rdbuf();
         return s.str();
-    }();
+    };
+    static std::string text = readTestKernel("unit_tests.cl"), fields = readTestKernel("struct_fields.h");
     return context().buildProgram("unit_tests.cl", options,
-                                  {{"unit_tests.cl", text.c_str()}});
+                                  {{"unit_tests.cl", text.c_str()}, {"struct_fields.h", fields.c_str()}});
 }
 
 template <typename T>

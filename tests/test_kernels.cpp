@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <functional>
 #include <random>
 
@@ -45,6 +46,29 @@ double referenceDistance(const Primitive& p, dvec o, dvec d, bool& ambiguous) {
     double edge = p.type == PRIMITIVE_TRIANGLE ? std::min({u, v, 1 - u - v}) : std::min({u, v, 1 - u, 1 - v});
     if (std::fabs(edge) < margin || std::fabs(t) < 1e-4) ambiguous = true;
     return inside && t > 0 ? t : INFINITY;
+}
+
+// Photon i's direction and flux from emitEach, for n photons of the guide's lights.
+void emitPhotons(const EmissionGuide& guide, int n, std::vector<float4>& directions, std::vector<float4>& fluxes) {
+    cl::Program program = buildUnitTestProgram("-D HAS_EMISSION_CONES");
+    cl::Kernel kernel(program, "emitEach");
+    cl::Buffer origins(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    cl::Buffer d(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    cl::Buffer f(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    run(kernel, n, buffer(guide.lights), cl_int(guide.lights.size()), buffer(guide.cones), origins, d, f, cl_ulong(7), cl_int(n));
+    directions = read<float4>(d, n);
+    fluxes = read<float4>(f, n);
+}
+
+// The mean flux per photon that lands in a region of directions, and its standard error.
+std::pair<double, double> meanFluxIn(const std::vector<float4>& d, const std::vector<float4>& flux,
+                                     const std::function<bool(dvec)>& contains) {
+    double sum = 0, sum2 = 0;
+    size_t n = d.size();
+    for (size_t i = 0; i < n; ++i)
+        if (contains(d3(d[i]))) { sum += flux[i].x; sum2 += double(flux[i].x) * flux[i].x; }
+    double mean = sum / n;
+    return {mean, std::sqrt((sum2 / n - mean * mean) / n)};
 }
 
 } // namespace
@@ -316,6 +340,17 @@ TEST(Kernels, StructLayoutsAgreeWithTheHost) {
     std::vector<size_t> host = {sizeof(Primitive), sizeof(Material), sizeof(Light), sizeof(EmissionCone), sizeof(BvhNode),
                                 sizeof(KdNode), sizeof(HitPoint), sizeof(HitPointState), sizeof(Camera)};
     for (size_t i = 0; i < host.size(); ++i) EXPECT_EQ(size_t(device[i]), host[i]) << "struct " << i;
+
+#define STRUCT_FIELD(type, field) {#type "::" #field, offsetof(type, field)},
+    const std::vector<std::pair<const char*, size_t>> fields = {
+#include "kernels/struct_fields.h"
+    };
+#undef STRUCT_FIELD
+    cl::Kernel offsetsKernel(program, "structOffsets");
+    cl::Buffer offsets(context().context(), CL_MEM_WRITE_ONLY, fields.size() * sizeof(cl_int));
+    run(offsetsKernel, 1, offsets);
+    std::vector<cl_int> deviceOffsets = read<cl_int>(offsets, fields.size());
+    for (size_t i = 0; i < fields.size(); ++i) EXPECT_EQ(size_t(deviceOffsets[i]), fields[i].second) << fields[i].first;
 }
 
 // Guided emission from sphere's point light (half-space guiding and a caustic cone around the
@@ -328,15 +363,9 @@ TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
     ASSERT_EQ(guide.causticLights, 1);
     ASSERT_EQ(guide.lights[0].coneCount, 1);
     ASSERT_EQ(guide.lights[0].emissionSigns.y, -1.0f);
-    cl::Program program = buildUnitTestProgram("-D HAS_EMISSION_CONES");
-    cl::Kernel kernel(program, "emitEach");
     const int n = 4'000'000;
-    cl::Buffer origins(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
-    cl::Buffer directions(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
-    cl::Buffer fluxes(context().context(), CL_MEM_WRITE_ONLY, n * sizeof(float4));
-    run(kernel, n, buffer(guide.lights), cl_int(guide.lights.size()), buffer(guide.cones), origins, directions, fluxes,
-        cl_ulong(7), cl_int(n));
-    std::vector<float4> d = read<float4>(directions, n), flux = read<float4>(fluxes, n);
+    std::vector<float4> d, flux;
+    emitPhotons(guide, n, d, flux);
 
     // Regions: the cone toward the ball (in double, from the scene), four bands of equal solid
     // angle in the lower half (-y is toward the floor), and the upper half.
@@ -351,10 +380,7 @@ TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
         regions.push_back({"lower band", 2 * M_PI * 0.25, [band](dvec v) { return v[1] <= -0.25 * band && v[1] > -0.25 * (band + 1); }});
     double power = guide.lights[0].power.x;
     for (const Region& region : regions) {
-        double sum = 0, sum2 = 0;
-        for (int i = 0; i < n; ++i)
-            if (region.contains(d3(d[i]))) { sum += flux[i].x; sum2 += double(flux[i].x) * flux[i].x; }
-        double mean = sum / n, standardError = std::sqrt((sum2 / n - mean * mean) / n);
+        auto [mean, standardError] = meanFluxIn(d, flux, region.contains);
         double expected = power * region.solidAngle / (4 * M_PI);
         EXPECT_NEAR(mean, expected, 5 * standardError + 1e-9 * power) << region.name;
         if (expected > 0) {
@@ -366,6 +392,51 @@ TEST(Kernels, GuidedEmissionCarriesTheUniformFluxIntoEveryRegion) {
     for (int i = 0; i < n; ++i) inCone += regions[0].contains(d3(d[i]));
     double f = regions[0].solidAngle / (2 * M_PI), share = 99 * f / (1 + 99 * f);
     EXPECT_NEAR(inCone / double(n), share + (1 - share) * f, 0.005);
+}
+
+// A glass ball 2 mm across, 5 m from the light: its cone has 1 - cos = 8e-8, near float's step
+// at 1 (6e-8), where 1 - sqrt(1 - sin^2) in float is off by up to 50 % and a cosine taken from
+// a float cos theta has a handful of values. With K = 1e7 a third of the photons go into
+// the cone; the flux in its inner and outer halves (equal solid angle, tested in double by
+// sin theta = |d x axis|) must each be the light's power times their share of the sphere.
+// Measured 1.0030 and 1.0013 (standard error 0.0023); bound 1.5 %. Sampled from a float cos
+// theta, the cone has two angles (0 and about 0.87 of its half-angle) and both halves fail.
+TEST(Kernels, GuidedEmissionIntoAConeNearFloatsStep) {
+    Scene scene = parseScene(R"({
+      "camera": {"eye": [0, 1, 8], "look_at": [0, 1, 0], "fov_y": 40, "width": 8, "height": 8},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}, "glass": {"type": "glass", "ior": 1.5}},
+      "shapes": [{"type": "quad", "corner": [-8, 0, -8], "edge1": [0, 0, 16], "edge2": [16, 0, 0], "material": "floor"},
+                 {"type": "sphere", "center": [3, 1, 0], "radius": 0.001, "material": "glass"}],
+      "lights": [{"type": "point", "position": [0, 5, 0], "intensity": [10, 10, 10]}]})", "narrow-cone.json");
+    EmissionGuide guide = guideEmission(scene, Skips{}, 1e7);
+    ASSERT_EQ(guide.lights[0].coneCount, 1);
+    const int n = 2'000'000;
+    std::vector<float4> d, flux;
+    emitPhotons(guide, n, d, flux);
+    dvec toBall = sub({3, 1, 0}, {0, 5, 0});
+    double distance = std::sqrt(dotd(toBall, toBall)), sin2Max = 1e-6 / (distance * distance);
+    double oneMinusCosMax = sin2Max / (1 + std::sqrt(1 - sin2Max));
+    toBall = unit(toBall);
+    // 1 - cos theta from sin theta, which float directions give to ~1e-7 relative here.
+    auto oneMinusCos = [&](dvec v) {
+        dvec c = crossd(unit(v), toBall);
+        double sin2 = dotd(c, c);
+        return dotd(v, toBall) > 0 ? sin2 / (1 + std::sqrt(1 - sin2)) : 2.0;
+    };
+    double power = guide.lights[0].power.x;
+    int inCone = 0;
+    for (int i = 0; i < n; ++i) inCone += oneMinusCos(d3(d[i])) <= oneMinusCosMax;
+    EXPECT_GT(inCone, n / 10) << "the cone gets its share of the photons (measured 1/6)";
+    for (int half = 0; half < 2; ++half) {
+        auto [mean, standardError] = meanFluxIn(d, flux, [&](dvec v) {
+            double x = oneMinusCos(v) / oneMinusCosMax;
+            return half == 0 ? x <= 0.5 : x > 0.5 && x <= 1;
+        });
+        double expected = power * 2 * M_PI * 0.5 * oneMinusCosMax / (4 * M_PI);
+        std::printf("%s half of the cone: flux / expected %.4f (standard error %.4f)\n", half ? "outer" : "inner",
+                    mean / expected, standardError / expected);
+        EXPECT_NEAR(mean / expected, 1.0, 0.015) << (half ? "outer" : "inner") << " half";
+    }
 }
 
 // A diffuse bounce from the floor under sphere's glass ball, guided toward it (K = 8): the

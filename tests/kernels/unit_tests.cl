@@ -114,6 +114,13 @@ __kernel void structSizes(__global int* sizes) {
     sizes[8] = sizeof(Camera);
 }
 
+__kernel void structOffsets(__global int* offsets) {
+    int n = 0;
+#define STRUCT_FIELD(type, field) offsets[n++] = (int)__builtin_offsetof(type, field);
+#include "struct_fields.h"
+#undef STRUCT_FIELD
+}
+
 /* Bounce i off a diffuse surface at `point` with `normal`, guided toward the spheres. */
 __kernel void bounceEach(float4 point, float4 normal, __global const float4* spheres, int sphereCount, float boost,
                          __global float4* directions, ulong seed, int count) {
