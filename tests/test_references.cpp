@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -231,4 +232,50 @@ TEST(Mirror, FloorAndItsImageMatchTheClosedForm) {
     std::printf("mean ratio to the closed form %.4f, worst 8x8 block %.4f off\n", sum / count, worstBlock);
     EXPECT_NEAR(sum / count, 1.0, 0.005);
     EXPECT_LT(worstBlock, 0.06);
+}
+
+// The sphere scene (green glass ball, point light) against pbrt-v3's SPPM at 1e9 photons
+// (/work/shared/refs/sphere.exr, 640x480, anti-aliased). ppmcl renders 160x120 with one ray
+// through each pixel centre, so the reference's 4x4 block means are compared, and only as
+// sums over regions where the pixel footprint matters little: the ball's inside (rays meet it
+// at cos > 0.3), upper half (the floor seen through the ball, with caustic and shadow) and
+// lower half (its reflection of the floor). Measured (4M photons): ppmcl / pbrt 1.0018 and
+// 0.9981 (1.0003 and 1.0013 at 640x480); bound 0.75 %. Not the caustic box: its sum over
+// pixel centres aliases the sharp caustic (1.22, 0.93, 1.04 times pbrt's at 160, 320, 640
+// pixels wide); GlassPlane above checks the photons' Fresnel instead.
+TEST(Pbrt, SphereBallMatchesTheReference) {
+    // PPMCL_REFERENCE_DIR for a copy of the tree elsewhere (tools/mutants.sh sets it).
+    const char* directory = std::getenv("PPMCL_REFERENCE_DIR");
+    std::string referencePath = (directory ? std::string(directory) : std::string(PPMCL_SOURCE_DIR) + "/../shared/refs") + "/sphere.exr";
+    if (!std::filesystem::exists(referencePath)) GTEST_SKIP() << "no reference image at " << referencePath;
+    Image reference = blockMeans(readImage(referencePath), 4);
+    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
+    scene.camera.width = 160;
+    scene.camera.height = 120;
+    scene.render.photons = 4'000'000;
+    scene.render.batch = 1'000'000;
+    scene.render.initialRadius = 0.1;
+    ASSERT_EQ(reference.width, 160);
+    Renderer renderer(scene, scene.render, context());
+    Image image = render(renderer, scene.render);
+    Camera camera = makeCamera(scene.camera);
+    struct Region { const char* name; double sum = 0, referenceSum = 0; double bound; };
+    Region upper{"ball, upper half", 0, 0, 0.0075}, lower{"ball, lower half", 0, 0, 0.0075};
+    for (int y = 0; y < 120; ++y)
+        for (int x = 0; x < 160; ++x) {
+            Region* region = nullptr;
+            dvec d = pixelDirection(camera, x, y);
+            double t = raySphere(d3(camera.eye), d, {0, 1, 0}, 1);
+            if (std::isfinite(t)) {
+                dvec p = add(d3(camera.eye), scale(d, t));
+                if (-dotd(d, sub(p, {0, 1, 0})) > 0.3) region = p[1] > 1 ? &upper : &lower;
+            }
+            if (!region) continue;
+            for (int c = 0; c < 3; ++c) region->sum += image.pixel(x, y)[c], region->referenceSum += reference.pixel(x, y)[c];
+        }
+    for (const Region* region : {&upper, &lower}) {
+        double ratio = region->sum / region->referenceSum;
+        std::printf("%s: ppmcl / pbrt %.4f\n", region->name, ratio);
+        EXPECT_NEAR(ratio, 1.0, region->bound) << region->name;
+    }
 }

@@ -228,8 +228,24 @@ TEST(Counters, PhotonStreamsBeyondTwoToThe32AreDistinct) {
     static_assert(sizeof(RenderStats::photonsEmitted) == 8, "photons emitted are counted in 64 bits");
 }
 
+// Finite and non-negative, and lit about as the default settings light the scene: a black
+// or a doubled image fails (the image mean within 15 % of the default's).
 TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
     Scene scene = smallScene("sphere", 48, 36, 200'000);
+    auto mean = [](const Image& image) {
+        double sum = 0;
+        for (float v : image.rgb) sum += v;
+        return sum / image.rgb.size();
+    };
+    const double reference = mean(render(scene, scene.render));
+    double lowest = INFINITY, highest = 0;
+    auto expectLit = [&](const Image& image, const std::string& what) {
+        expectFiniteNonNegative(image, what);
+        double ratio = mean(image) / reference;
+        lowest = std::min(lowest, ratio);
+        highest = std::max(highest, ratio);
+        EXPECT_NEAR(ratio, 1.0, 0.15) << what; // measured 0.956 to 1.036
+    };
     for (double alpha : {0.01, 0.1, 0.5, 0.9, 0.99})
         for (CountingRule counting : {CountingRule::Unit, CountingRule::Alpha})
             for (UpdateRule update : {UpdateRule::PerPhoton, UpdateRule::Batch}) {
@@ -237,13 +253,14 @@ TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
                 settings.alpha = alpha;
                 settings.counting = counting;
                 settings.update = update;
-                expectFiniteNonNegative(render(scene, settings), "alpha " + std::to_string(alpha));
+                expectLit(render(scene, settings), "alpha " + std::to_string(alpha));
             }
     for (double radius : {1e-4, 1e-2, 1.0, 10.0 * scene.extent()}) {
         RenderSettings settings = scene.render;
         settings.initialRadius = radius;
-        expectFiniteNonNegative(render(scene, settings), "radius " + std::to_string(radius));
+        expectLit(render(scene, settings), "radius " + std::to_string(radius));
     }
+    std::printf("image means / the default's: %.3f to %.3f\n", lowest, highest);
 }
 
 TEST(Parameters, EveryAlphaConvergesToTheSameFloor) {
@@ -370,6 +387,7 @@ TEST(Geometry, EdgeCasesRenderFinite) {
             "lights": [{"type": "point", "position": [-6,0.001,0], "intensity": [50,50,50]}]})"};
     for (const char* text : scenes) {
         Scene scene = parseScene(text, "edge.json");
+        double sums[2] = {};
         for (DirectLight direct : {DirectLight::Photons, DirectLight::Rays}) {
             RenderSettings settings = scene.render;
             settings.photons = 300'000;
@@ -381,6 +399,14 @@ TEST(Geometry, EdgeCasesRenderFinite) {
             double sum = 0;
             for (float v : image.rgb) sum += v;
             EXPECT_GT(sum, 0.0) << text;
+            sums[int(direct == DirectLight::Rays)] = sum;
+        }
+        // Both ways of computing direct light see the same scene, so a black or doubled image in
+        // either mode fails (measured 1.002 and 1.002; bound 2 %). Not under the grazing light,
+        // whose irradiance changes by orders of magnitude within a photon radius (1.43).
+        std::printf("image sum, direct rays / direct photons: %.3f\n", sums[1] / sums[0]);
+        if (text != scenes[2]) {
+            EXPECT_NEAR(sums[1] / sums[0], 1.0, 0.02) << text;
         }
     }
 }

@@ -11,7 +11,7 @@ list=$root/tests/mutations/mutations.txt
 only=.
 jobs=1
 # A subset that runs in a few minutes and between them sees every mutation in the list.
-tests='GlassBall|GlassPlane|Mirror|PerPhotonExchange|LongRunBatch.*0_7|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
+tests='GlassBall|GlassPlane|Mirror|Pbrt|PerPhotonExchange|LongRunBatch.*0_7|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
 while [ $# -gt 0 ]; do
     case $1 in
         --tests) tests=$2; shift 2 ;;
@@ -24,6 +24,8 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$list" ] || { echo "tools/mutants.sh: no mutation list at $list" >&2; exit 2; }
 source=$scratch/src build=$scratch/build log=$scratch/log
+# The pbrt references lie beside the tree (../shared/refs), not beside the scratch copy.
+export PPMCL_REFERENCE_DIR=${PPMCL_REFERENCE_DIR:-$root/../shared/refs}
 mkdir -p "$source" "$log"
 # Refresh the copy from the working tree (tracked and untracked, not ignored files); files
 # that did not change keep their times, so the rebuild stays incremental.
