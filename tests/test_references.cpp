@@ -15,6 +15,7 @@
 #include "opencl_fixture.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
+#include "test_scenes.h"
 
 using namespace ppmcl;
 using namespace ppmcl::testing;
@@ -249,13 +250,8 @@ TEST(Pbrt, SphereBallMatchesTheReference) {
     std::string referencePath = (directory ? std::string(directory) : std::string(PPMCL_SOURCE_DIR) + "/../shared/refs") + "/sphere.exr";
     if (!std::filesystem::exists(referencePath)) GTEST_SKIP() << "no reference image at " << referencePath;
     Image reference = blockMeans(readImage(referencePath), 4);
-    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
-    scene.camera.width = 160;
-    scene.camera.height = 120;
-    scene.render.photons = 4'000'000;
-    scene.render.batch = 1'000'000;
-    scene.render.initialRadius = 0.1;
-    ASSERT_EQ(reference.width, 160);
+    Scene scene = smallSphere();
+    ASSERT_EQ(reference.width, scene.camera.width);
     Renderer renderer(scene, scene.render, context());
     Image image = render(renderer, scene.render);
     Camera camera = makeCamera(scene.camera);

@@ -10,9 +10,11 @@
 #include "render/renderer.h"
 #include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
+#include "test_scenes.h"
 
 using namespace ppmcl;
 using nlohmann::json;
+using ppmcl::testing::smallSphere;
 
 namespace {
 
@@ -33,16 +35,6 @@ Scene floorScene() {
       "render": {"photons": 10000000, "alpha": 0.9, "initial_radius": 0.2, "batch": 2000000}
     })");
     return parseScene(scene.dump(), "floor.json");
-}
-
-Scene smallSphere() {
-    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
-    scene.camera.width = 160;
-    scene.camera.height = 120;
-    scene.render.photons = 4'000'000;
-    scene.render.batch = 1'000'000;
-    scene.render.initialRadius = 0.1;
-    return scene;
 }
 
 } // namespace
