@@ -11,7 +11,7 @@ list=$root/tests/mutations/mutations.txt
 only=.
 jobs=1
 # A subset that runs in a few minutes and between them sees every mutation in the list.
-tests='GlassBall|GlassPlane|Mirror\.|Pbrt|PerPhotonExchange|LongRunBatch|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
+tests='GlassBall\.|GlassPlane|Mirror\.|Pbrt|PerPhotonExchange|LongRunBatch|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
 while [ $# -gt 0 ]; do
     case $1 in
         --tests) tests=$2; shift 2 ;;
@@ -27,9 +27,15 @@ source=$scratch/src build=$scratch/build log=$scratch/log
 # The pbrt references lie beside the tree (../shared/refs), not beside the scratch copy.
 export PPMCL_REFERENCE_DIR=${PPMCL_REFERENCE_DIR:-$root/../shared/refs}
 mkdir -p "$source" "$log"
-# Refresh the copy from the working tree (tracked and untracked, not ignored files); files
-# that did not change keep their times, so the rebuild stays incremental.
-(cd "$root" && git ls-files -co --exclude-standard -z) | (cd "$root" && xargs -0 cp --parents -p -u -t "$source")
+# Refresh the copy from the working tree (tracked and untracked, not ignored files): only files
+# whose text differs are copied, and get the copy's time, so the rebuild stays incremental
+# and sees them.
+(cd "$root" && git ls-files -co --exclude-standard) | while IFS= read -r file; do
+    if [ -f "$root/$file" ] && ! cmp -s "$root/$file" "$source/$file"; then
+        mkdir -p "$source/$(dirname "$file")"
+        cp "$root/$file" "$source/$file"
+    fi
+done
 if [ ! -f "$build/CMakeCache.txt" ]; then
     cmake -S "$source" -B "$build" -DCMAKE_BUILD_TYPE=Release > "$log/configure.txt" 2>&1 ||
         { echo "configure failed: $log/configure.txt" >&2; exit 2; }
@@ -53,7 +59,9 @@ for edit in edits:
     path = os.path.join(source, edit["file"])
     pristine = path + ".pristine"
     if action == "revert":
-        if os.path.exists(pristine): os.replace(pristine, path)
+        if os.path.exists(pristine):
+            os.replace(pristine, path)
+            os.utime(path, None)  # newer than what the mutant built, so make rebuilds it
         continue
     text = open(pristine if os.path.exists(pristine) else path).read()
     if text.count(edit["find"]) != 1:
@@ -76,7 +84,7 @@ for name in $names; do mutate "$name" revert; done # an interrupted earlier run
 
 run_tests() { # $1: log name; prints the failing tests' names, one a line
     ctest --test-dir "$build" -R "$tests" -j"$jobs" --timeout 600 > "$log/$1.txt" 2>&1 || true
-    sed -n 's/^ *[0-9]* - \(.*\) (\(Failed\|Timeout\|SEGFAULT\|Subprocess aborted\|Exception\|Not Run\).*/\1/p' "$log/$1.txt"
+    sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (\(Failed\|Timeout\|SEGFAULT\|Subprocess aborted\|Exception\|Not Run\).*/\1/p' "$log/$1.txt"
 }
 
 echo "building the unmutated copy in $build"
@@ -87,7 +95,7 @@ if [ -n "$baseline" ]; then
     echo "$baseline" | sed 's/^/    /'
     exit 2
 fi
-selected=$(grep -c . "$log/baseline.txt" >/dev/null; sed -n 's/^Total Test time.*//p;s/^100% tests passed, 0 tests failed out of \([0-9]*\)/\1/p' "$log/baseline.txt")
+selected=$(sed -n 's/^100% tests passed, 0 tests failed out of \([0-9]*\)/\1/p' "$log/baseline.txt")
 echo "tests run per mutation: $selected (ctest -R '$tests')"
 
 survivors=0
