@@ -10,9 +10,11 @@
 #include "render/renderer.h"
 #include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
+#include "test_scenes.h"
 
 using namespace ppmcl;
 using nlohmann::json;
+using ppmcl::testing::smallSphere;
 
 namespace {
 
@@ -33,16 +35,6 @@ Scene floorScene() {
       "render": {"photons": 10000000, "alpha": 0.9, "initial_radius": 0.2, "batch": 2000000}
     })");
     return parseScene(scene.dump(), "floor.json");
-}
-
-Scene smallSphere() {
-    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/sphere.json");
-    scene.camera.width = 160;
-    scene.camera.height = 120;
-    scene.render.photons = 4'000'000;
-    scene.render.batch = 1'000'000;
-    scene.render.initialRadius = 0.1;
-    return scene;
 }
 
 } // namespace
@@ -111,26 +103,34 @@ TEST(Render, UpdateRulesAndDirectModesAgreeOnSphere) {
     RenderSettings base = scene.render;
     base.direct = DirectLight::Rays;
     Image reference = blockMeans(render(scene, base), 8);
-    struct Variant { const char* name; RenderSettings settings; };
+    // Bounds about 2.5x the measured differences: 3.3e-4 (batch rule), 4.4e-4 (direct by
+    // photons: the modes' radius blur differs), 8.8e-6 (alpha counting); seed noise 4.2e-6.
+    struct Variant { const char* name; RenderSettings settings; double bound; };
     std::vector<Variant> variants;
     RenderSettings v = base;
     v.update = UpdateRule::Batch;
-    variants.push_back({"batch update", v});
+    variants.push_back({"batch update", v, 1e-3});
     v = base;
     v.direct = DirectLight::Photons;
-    variants.push_back({"direct by photons", v});
+    variants.push_back({"direct by photons", v, 1e-3});
     v = base;
     v.counting = CountingRule::Alpha;
-    variants.push_back({"alpha counting", v});
+    variants.push_back({"alpha counting", v, 3e-5});
     for (const Variant& variant : variants) {
         Image other = blockMeans(render(scene, variant.settings), 8);
         ImageError error = compareImages(other, reference);
-        EXPECT_LT(error.relMse, 2e-3) << variant.name;
+        std::printf("8x8 block relMSE, %s against the default: %.2e\n", variant.name, error.relMse);
+        EXPECT_LT(error.relMse, variant.bound) << variant.name;
     }
-    // The comparison can fail: a scene with a dimmer light is far outside that tolerance.
+    // The comparison can fail: a light 6 % dimmer in every channel is outside 1e-3.
     Scene dimmer = scene;
-    for (Light& light : dimmer.lights) light.radiance.x *= 0.8f, light.power.x *= 0.8f;
-    EXPECT_GT(compareImages(blockMeans(render(dimmer, base), 8), reference).relMse, 5e-3);
+    for (Light& light : dimmer.lights) {
+        light.radiance = float4{light.radiance.x * 0.94f, light.radiance.y * 0.94f, light.radiance.z * 0.94f, 0};
+        light.power = float4{light.power.x * 0.94f, light.power.y * 0.94f, light.power.z * 0.94f, 0};
+    }
+    double dimmerRelMse = compareImages(blockMeans(render(dimmer, base), 8), reference).relMse;
+    std::printf("8x8 block relMSE, 6%% dimmer light: %.2e\n", dimmerRelMse);
+    EXPECT_GT(dimmerRelMse, 1e-3);
 }
 
 TEST(Render, SameSeedSameImage) {
@@ -169,15 +169,24 @@ TEST(Render, FloatSumsGiveTheDoubleSumsImage) {
 
 TEST(Render, BatchSizeDoesNotChangeTheImage) {
     // Photon i gets the same random numbers whatever the batch it falls in; the batch rule's
-    // shrink schedule differs, which the estimate must not notice beyond the noise.
+    // shrink schedule differs, which the estimate must not notice beyond the noise. Direct light
+    // by photons, so that the photons make the image (by shadow rays this floor has no photon pass).
     Scene scene = floorScene();
     RenderSettings a = scene.render, b = scene.render;
     a.photons = b.photons = 2'000'000;
     a.batch = 2'000'000;
     b.batch = 100'000;
     b.update = a.update = UpdateRule::Batch;
-    ImageError error = compareImages(blockMeans(render(scene, b), 4), blockMeans(render(scene, a), 4));
-    EXPECT_LT(error.relMse, 1e-3);
+    a.direct = b.direct = DirectLight::Photons;
+    Renderer renderer(scene, b, ppmcl::testing::context());
+    renderer.begin();
+    while (!renderer.finished()) renderer.step(b.batch);
+    EXPECT_GT(renderer.stats().photonsAccepted, 0u);
+    Image small = renderer.snapshot(), large = render(scene, a);
+    // Measured 3.0e-6, where another seed differs by 1.8e-4; bound 3e-5.
+    double error = compareImages(blockMeans(small, 4), blockMeans(large, 4)).relMse;
+    std::printf("4x4 block relMSE: batch 100k vs 2M %.2e\n", error);
+    EXPECT_LT(error, 3e-5);
 }
 
 TEST(Skips, NoSkipGivesTheSameImage) {
@@ -210,19 +219,31 @@ TEST(Skips, PhotonPassIsSkippedWhereNothingCanBounceLight) {
 }
 
 TEST(Skips, BlackSurfacesStoreNoHitPoints) {
-    Scene scene = smallSphere();
-    scene.materials[scene.primitives[0].type == PRIMITIVE_QUAD ? scene.primitives[0].material : scene.primitives[1].material].color =
-        float4{0, 0, 0, 0};
+    // A black diffuse ball on a grey floor: the ball's HitPoints are not stored, the floor's
+    // image (lit by photons, direct light included) must not change.
+    Scene scene = parseScene(R"({
+      "camera": {"eye": [0, 2.2, 6.5], "look_at": [0, 0.8, 0], "fov_y": 40, "width": 64, "height": 48},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.75, 0.75, 0.75]}, "black": {"type": "diffuse", "albedo": [0, 0, 0]}},
+      "shapes": [{"type": "quad", "corner": [-8, 0, -8], "edge1": [0, 0, 16], "edge2": [16, 0, 0], "material": "floor"},
+                 {"type": "sphere", "center": [0, 1, 0], "radius": 1, "material": "black"}],
+      "lights": [{"type": "point", "position": [4, 6, 3], "intensity": [100, 100, 100]}],
+      "render": {"initial_radius": 0.1, "batch": 100000, "update": "batch", "direct": "photons"}})", "black-ball.json");
     RenderSettings skipping = scene.render, storing = scene.render;
     skipping.photons = storing.photons = 200'000;
     storing.skips.zeroWeight = false;
     Renderer a(scene, skipping, ppmcl::testing::context()), b(scene, storing, ppmcl::testing::context());
     a.begin();
     b.begin();
-    EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints / 10);
+    EXPECT_GT(a.stats().hitPoints, 0u);
+    EXPECT_LT(a.stats().hitPoints, b.stats().hitPoints * 0.9) << "the ball covers about a sixth of the image";
     while (!a.finished()) a.step(skipping.batch);
     while (!b.finished()) b.step(storing.batch);
-    EXPECT_LT(compareImages(a.snapshot(), b.snapshot()).relMse, 1e-9);
+    Image skipped = a.snapshot(), stored = b.snapshot();
+    double sum = 0;
+    for (float v : skipped.rgb) sum += v;
+    EXPECT_GT(sum, 0.0) << "the floor is lit: the comparison is not of two black images";
+    EXPECT_GT(a.stats().photonsAccepted, 0u);
+    EXPECT_LT(compareImages(skipped, stored).relMse, 1e-9);
 }
 
 TEST(Skips, SecondBuildComesFromTheProgramCache) {

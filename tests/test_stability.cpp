@@ -82,11 +82,11 @@ Scene scaled(Scene scene, float s) {
 // the flux sum at any decade; R^2 and the count are checked on the way.
 double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
     cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON", allowDoubleSums);
-    cl::Kernel feed(program, "feedOneHitPoint");
+    cl::Kernel feed(program, "feedOneHitPoint"), endBatch(program, "endBatch");
     const double r0 = 1.0, alpha = 0.5;
     RadiusSchedule schedule = makeRadiusSchedule(r0, alpha, counting);
     cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>(1));
-    long double drained = 0;
+    cl::Buffer totals = buffer(std::vector<cl_ulong>(4, 0));
     unsigned long long fed = 0;
     double worst = 0;
     for (unsigned long long decade = 10; decade <= 100'000'000ULL; decade *= 10) {
@@ -94,12 +94,18 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
             unsigned chunk = unsigned(std::min<unsigned long long>(decade - fed, 4'000'000));
             run(feed, chunk, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
                 cl_uint(chunk));
-            HitPointState s = read<HitPointState>(state, 1)[0];
-            drained += allowDoubleSums ? batchSum(s, 0) : s.batchFlux.x;
-            s.batchFlux = float4{0, 0, 0, 0};
-            std::fill(std::begin(s.batchFluxWide), std::end(s.batchFluxWide), 0);
-            context().queue().enqueueWriteBuffer(state, CL_TRUE, 0, sizeof s, &s);
+            // The renderer's own drain (kernels/batch.cl), as between its batches.
+            run(endBatch, 1, state, cl_uint(1), float(alpha), totals);
             fed += chunk;
+        }
+        std::vector<cl_ulong> raw = read<cl_ulong>(totals, 4);
+        double drained;
+        if (allowDoubleSums && doubleSums()) {
+            std::memcpy(&drained, &raw[0], sizeof drained);
+        } else {
+            float pairs[8]; // compensated float pairs hi[0..2], lo[0..2]
+            std::memcpy(pairs, raw.data(), sizeof pairs);
+            drained = double(pairs[0]) + pairs[3];
         }
         HitPointState s = read<HitPointState>(state, 1)[0];
         EXPECT_EQ(s.count, fed);
@@ -107,9 +113,8 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
         EXPECT_NEAR(radius2 / double(referenceRadius2(r0, alpha, counting, fed)), 1.0, 1e-3) << fed << " photons";
         worst = std::max(worst, std::fabs(double(drained / referenceFluxOverRadius2(r0, alpha, counting, fed)) - 1));
     }
-    // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now:
-    float n = 1e8f, ratio = (n + float(alpha)) / (n + 1.0f);
-    EXPECT_EQ(ratio, 1.0f) << "the hazard this test guards against";
+    // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now
+    // ((1e8 + 0.5) / (1e8 + 1) rounds to 1 in float); the table and tail have not:
     EXPECT_LT(radius2AfterPhotons(100'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b),
               radius2AfterPhotons(50'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b));
     return worst;
@@ -130,13 +135,14 @@ TEST_P(LongRunPerPhoton, FloatSumsLoseDigits) { EXPECT_GT(longRunPerPhoton(GetPa
 INSTANTIATE_TEST_SUITE_P(Counting, LongRunPerPhoton, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
 
 // 10^9 photons in batches into one HitPoint (the batch rule's shrink, batch by batch).
-class LongRunBatch : public ::testing::TestWithParam<CountingRule> {};
+// alpha 0.5 alone cannot see alpha and 1 - alpha swapped in the shrink ratio; 0.7 can.
+class LongRunBatch : public ::testing::TestWithParam<std::tuple<CountingRule, double>> {};
 
 TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
-    CountingRule counting = GetParam();
+    auto [counting, alpha] = GetParam();
     cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : ""));
     cl::Kernel add(program, "addBatch"), endBatch(program, "endBatch");
-    const double r0 = 1.0, alpha = 0.5;
+    const double r0 = 1.0;
     HitPointState initial{};
     initial.radius2 = float(r0 * r0);
     cl::Buffer state = buffer(std::vector<HitPointState>{initial});
@@ -160,10 +166,10 @@ TEST_P(LongRunBatch, StaysOnTheDoublePrecisionReference) {
             nextDecade *= 10;
         }
     }
-    EXPECT_LT(double(radius2), 1e-3); // it did shrink, far past where float ratios round to 1 per photon
 }
 
-INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+INSTANTIATE_TEST_SUITE_P(Counting, LongRunBatch,
+                         ::testing::Combine(::testing::Values(CountingRule::Unit, CountingRule::Alpha), ::testing::Values(0.5, 0.7)));
 
 // The per-photon rule's drain without fp64 (compensated float pairs in endBatch): 100,000
 // batches, each adding a batch sum of about 0.1 (the worst case again: one HitPoint), stay
@@ -174,22 +180,19 @@ TEST(FloatDrain, CompensatedPairsKeepTheDigitsThatAFloatTotalLoses) {
     cl::Buffer state = buffer(std::vector<HitPointState>(1)), totals = buffer(std::vector<cl_ulong>(4, 0));
     const int batches = 100'000;
     long double reference = 0;
-    float naive = 0;
     for (int b = 0; b < batches; ++b) {
         float value = 0.1f * (1.0f + float(b % 7) / 7.0f);
         setKernelArguments(add, state, cl_uint(1), float4{value, value, value, 0});
         enqueueKernel(context().queue(), add, 1);
         setKernelArguments(endBatch, state, cl_uint(1), 0.5f, totals);
         enqueueKernel(context().queue(), endBatch, 1);
-        reference += value;
-        naive += value;
+        reference += value; // a float running total would drift past 1e-5 here
     }
     std::vector<cl_ulong> raw = read<cl_ulong>(totals, 4);
     float pairs[8];
     std::memcpy(pairs, raw.data(), sizeof pairs);
     for (int c = 0; c < 3; ++c)
         EXPECT_NEAR((double(pairs[c]) + pairs[3 + c]) / double(reference), 1.0, 1e-9) << "channel " << c;
-    EXPECT_GT(std::fabs(naive / double(reference) - 1), 1e-5) << "the hazard this test guards against";
 }
 
 TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
@@ -225,8 +228,24 @@ TEST(Counters, PhotonStreamsBeyondTwoToThe32AreDistinct) {
     static_assert(sizeof(RenderStats::photonsEmitted) == 8, "photons emitted are counted in 64 bits");
 }
 
+// Finite and non-negative, and lit about as the default settings light the scene: a black
+// or a doubled image fails (the image mean within 15 % of the default's).
 TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
     Scene scene = smallScene("sphere", 48, 36, 200'000);
+    auto mean = [](const Image& image) {
+        double sum = 0;
+        for (float v : image.rgb) sum += v;
+        return sum / image.rgb.size();
+    };
+    const double reference = mean(render(scene, scene.render));
+    double lowest = INFINITY, highest = 0;
+    auto expectLit = [&](const Image& image, const std::string& what) {
+        expectFiniteNonNegative(image, what);
+        double ratio = mean(image) / reference;
+        lowest = std::min(lowest, ratio);
+        highest = std::max(highest, ratio);
+        EXPECT_NEAR(ratio, 1.0, 0.15) << what; // measured 0.956 to 1.036
+    };
     for (double alpha : {0.01, 0.1, 0.5, 0.9, 0.99})
         for (CountingRule counting : {CountingRule::Unit, CountingRule::Alpha})
             for (UpdateRule update : {UpdateRule::PerPhoton, UpdateRule::Batch}) {
@@ -234,38 +253,45 @@ TEST(Parameters, AlphaAndRadiusAtTheirEdgesGiveFiniteImages) {
                 settings.alpha = alpha;
                 settings.counting = counting;
                 settings.update = update;
-                expectFiniteNonNegative(render(scene, settings), "alpha " + std::to_string(alpha));
+                expectLit(render(scene, settings), "alpha " + std::to_string(alpha));
             }
     for (double radius : {1e-4, 1e-2, 1.0, 10.0 * scene.extent()}) {
         RenderSettings settings = scene.render;
         settings.initialRadius = radius;
-        expectFiniteNonNegative(render(scene, settings), "radius " + std::to_string(radius));
+        expectLit(render(scene, settings), "radius " + std::to_string(radius));
     }
+    std::printf("image means / the default's: %.3f to %.3f\n", lowest, highest);
 }
 
 TEST(Parameters, EveryAlphaConvergesToTheSameFloor) {
-    // Where theory says so (a smooth irradiance), every alpha gives the closed form.
+    // Where theory says so (a smooth irradiance), every alpha gives the closed form. Direct
+    // light by photons: by shadow rays this floor has no photon pass, and alpha no effect.
     json floor = json::parse(R"({
       "camera": {"eye": [0, 4, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 20, "width": 8, "height": 8},
       "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
       "shapes": [{"type": "quad", "corner": [-10, 0, -10], "edge1": [0, 0, 20], "edge2": [20, 0, 0], "material": "floor"}],
       "lights": [{"type": "point", "position": [0, 2, 0], "intensity": [10, 10, 10]}],
-      "render": {"photons": 4000000, "initial_radius": 0.2, "batch": 1000000}
+      "render": {"photons": 1000000, "initial_radius": 0.2, "batch": 500000}
     })");
     Scene scene = parseScene(floor.dump(), "floor.json");
-    for (double alpha : {0.3, 0.6, 0.9}) {
+    // Measured at 1M photons: 1.0008, 0.9968, 0.9939 for alpha 0.5, 0.7, 0.9; bound 1.5 %.
+    // (Alpha 0.3 is still 2.5 % low at 1M and 1.2 % at 4M photons: it converges more slowly.)
+    for (double alpha : {0.5, 0.7, 0.9}) {
         RenderSettings settings = scene.render;
         settings.alpha = alpha;
+        settings.direct = DirectLight::Photons;
         Renderer renderer(scene, settings, context());
         renderer.begin();
         while (!renderer.finished()) renderer.step(settings.batch);
         Image image = renderer.snapshot();
+        EXPECT_GT(renderer.stats().photonsAccepted, 0u);
         double ratio = 0;
         for (const HitPoint& h : renderer.hitPoints()) {
             double d2 = h.position.x * h.position.x + 4 + h.position.z * h.position.z;
             ratio += image.rgb[size_t(h.pixel) * 3] / (0.5 / M_PI * 10 * (2 / std::sqrt(d2)) / d2) / renderer.hitPoints().size();
         }
-        EXPECT_NEAR(ratio, 1.0, 0.01) << "alpha " << alpha;
+        std::printf("alpha %.1f: mean ratio to the closed form %.5f\n", alpha, ratio);
+        EXPECT_NEAR(ratio, 1.0, 0.015) << "alpha " << alpha;
     }
 }
 
@@ -278,7 +304,11 @@ TEST(Scale, SphereInMillimetresAndKilometresIsTheSameImage) {
         Scene other = scaled(scene, s);
         Image image = blockMeans(render(other, other.render), 4);
         expectFiniteNonNegative(image, "scale " + std::to_string(s));
-        EXPECT_LT(compareImages(image, reference).relMse, 2e-3) << "scale " << s;
+        double relMse = compareImages(image, reference).relMse;
+        std::printf("scale %g: 4x4 block relMSE against metres %.2e\n", s, relMse);
+        // Measured 1.6e-8 and 1.7e-8 (the per-photon race reorders photons); an absolute ray
+        // epsilon gives 4.9e-4 at the kilometre scale. Bound 2e-7.
+        EXPECT_LT(relMse, 2e-7) << "scale " << s;
     }
 }
 
@@ -300,7 +330,9 @@ TEST(Energy, ClosedDiffuseSphereWithALightInside) {
         Image image = render(scene, settings);
         double mean = 0;
         for (float v : image.rgb) mean += v / image.rgb.size();
-        EXPECT_NEAR(mean / expected, 1.0, 0.02) << "direct " << toString(direct);
+        std::printf("direct %s: mean / closed form %.5f\n", toString(direct), mean / expected);
+        // Measured 1.00015 (photons) and 1.00001 (rays); bound 0.1 %.
+        EXPECT_NEAR(mean / expected, 1.0, 1e-3) << "direct " << toString(direct);
     }
 }
 
@@ -322,7 +354,10 @@ TEST(Energy, ClearGlassBallAroundTheLightLosesNothing) {
     Image a = render(open, open.render), b = render(enclosed, enclosed.render);
     double sumA = 0, sumB = 0;
     for (size_t i = 0; i < a.rgb.size(); ++i) { sumA += a.rgb[i]; sumB += b.rgb[i]; }
-    EXPECT_NEAR(sumB / sumA, 1.0, 0.01);
+    std::printf("with the ball / without: %.5f\n", sumB / sumA);
+    // Measured 0.99801; bound 0.5 %. This cannot see a wrong Fresnel split (any split gives
+    // T / (1 - R) = 1): tests/test_references.cpp checks Fresnel against closed forms.
+    EXPECT_NEAR(sumB / sumA, 1.0, 0.005);
 }
 
 TEST(Geometry, EdgeCasesRenderFinite) {
@@ -352,6 +387,7 @@ TEST(Geometry, EdgeCasesRenderFinite) {
             "lights": [{"type": "point", "position": [-6,0.001,0], "intensity": [50,50,50]}]})"};
     for (const char* text : scenes) {
         Scene scene = parseScene(text, "edge.json");
+        double sums[2] = {};
         for (DirectLight direct : {DirectLight::Photons, DirectLight::Rays}) {
             RenderSettings settings = scene.render;
             settings.photons = 300'000;
@@ -363,6 +399,14 @@ TEST(Geometry, EdgeCasesRenderFinite) {
             double sum = 0;
             for (float v : image.rgb) sum += v;
             EXPECT_GT(sum, 0.0) << text;
+            sums[int(direct == DirectLight::Rays)] = sum;
+        }
+        // Both ways of computing direct light see the same scene, so a black or doubled image in
+        // either mode fails (measured 1.002 and 1.002; bound 2 %). Not under the grazing light,
+        // whose irradiance changes by orders of magnitude within a photon radius (1.43).
+        std::printf("image sum, direct rays / direct photons: %.3f\n", sums[1] / sums[0]);
+        if (text != scenes[2]) {
+            EXPECT_NEAR(sums[1] / sums[0], 1.0, 0.02) << text;
         }
     }
 }
