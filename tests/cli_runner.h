@@ -21,7 +21,7 @@ struct CliResult {
 // its own cache directory (no tuning from the user's) unless the environment names one.
 inline CliResult runPpmcl(const std::string& arguments, const std::string& environment = "") {
     std::string isolated = environment.find("XDG_CACHE_HOME") == std::string::npos
-                               ? "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-errors-cache "
+                               ? "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache "
                                : "";
     std::string command = "env " + environment + " " + isolated + std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.h"
 #include "film/image.h"
 
 using ppmcl::Image;
@@ -20,25 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-    int exitCode;
-    std::string output; // stdout and stderr
-};
-
-// Runs ppmcl with `arguments`, with `environment` (NAME=VALUE ...) set for it.
-// Each test's ppmcl gets its own cache directory (no tuning from the user's), unless set.
-Result runPpmcl(const std::string& arguments, const std::string& environment = "") {
-    std::string isolated = environment.find("XDG_CACHE_HOME") == std::string::npos
-                               ? "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache "
-                               : "";
-    std::string command = isolated + environment + " " + std::string(PPMCL_BINARY) + " " + arguments + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string output;
-    std::array<char, 4096> buffer;
-    while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-    int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using Result = ppmcl::testing::CliResult;
+using ppmcl::testing::runPpmcl;
 
 // Starts ppmcl in the background (its own cache directory, output discarded); returns its pid.
 pid_t startPpmcl(const std::string& arguments) {
@@ -70,14 +54,7 @@ fs::path workDirectory() {
 }
 
 std::string tinyScene(const std::string& edit = "") {
-    nlohmann::json scene = nlohmann::json::parse(R"({
-      "camera": {"eye": [0,2.2,6.5], "look_at": [0,0.8,0], "fov_y": 40, "width": 40, "height": 30},
-      "materials": {"floor": {"type": "diffuse", "albedo": [0.75,0.75,0.75]}, "glass": {"type": "glass"}},
-      "shapes": [{"type": "sphere", "center": [0,1,0], "radius": 1, "material": "glass"},
-                 {"type": "quad", "corner": [-8,0,-8], "edge1": [0,0,16], "edge2": [16,0,0], "material": "floor"}],
-      "lights": [{"type": "point", "position": [4,6,3], "intensity": [100,100,100]}],
-      "render": {"photons": 20000, "batch": 10000}
-    })");
+    nlohmann::json scene = nlohmann::json::parse(ppmcl::testing::tinySceneText());
     if (edit == "bad material") scene["shapes"][0]["material"] = "marble";
     fs::path path = workDirectory() / ("scene" + std::to_string(std::hash<std::string>()(edit)) + ".json");
     // Tests run in parallel processes that share this file: write it whole, then rename, so a
