@@ -51,9 +51,13 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
         float n = alpha * (float)state->count;
 #endif
         float ratio = batchShrinkRatio(n, (float)m, alpha);
-        state->radius2 *= ratio;
-        state->flux = (state->flux + (float4)(batchSum(state), 0.0f)) * ratio;
-        state->count = saturatingAdd(state->count, m);
+        /* A radius whose square would underflow freezes the HitPoint, as the per-photon rule
+         * does: tau / R^2 would become 0 / 0. */
+        if (state->radius2 * ratio >= FLT_MIN) {
+            state->radius2 *= ratio;
+            state->flux = (state->flux + (float4)(batchSum(state), 0.0f)) * ratio;
+            state->count = saturatingAdd(state->count, m);
+        }
     }
     state->batchCount = 0;
 #endif

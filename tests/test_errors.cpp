@@ -1,6 +1,7 @@
 // Bad input of every kind gets exit 2 and a message naming the file or flag, what was given
 // and what was expected; OpenCL failures 3; anything else 1, said to be internal (issue 16).
 #include <CL/opencl.hpp>
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -238,4 +239,56 @@ TEST(Errors, EachKindOfFailureHasItsExitCode) {
     EXPECT_TRUE(contains(messages, "internal error")) << messages;
     EXPECT_TRUE(contains(messages, "an index out of range")) << messages;
     EXPECT_EQ(messages.find("internal error"), messages.rfind("internal error")) << "only the logic_error is internal";
+}
+
+// Found by the second hostile pass: each was a crash, a silent pick or a message that sent the
+// user the wrong way.
+TEST(Errors, EmptyPoclCacheDirIsUnusableNotACrash) {
+    CliResult r = runPpmcl("info " + tinySceneFile(), "POCL_CACHE_DIR=");
+    EXPECT_EQ(r.exitCode, 0) << r.output; // was 134: PoCL asserts on an empty cache directory
+    EXPECT_TRUE(contains(r.output, "(from $POCL_CACHE_DIR) is unusable (it is empty)")) << r.output;
+}
+
+TEST(Errors, EmptyOrBlankDeviceVariableIsRefused) {
+    CliResult empty = runPpmcl("info " + tinySceneFile(), "PPMCL_DEVICE=");
+    EXPECT_EQ(empty.exitCode, 2) << empty.output; // was the first device, silently
+    EXPECT_TRUE(contains(empty.output, "PPMCL_DEVICE: set but empty")) << empty.output;
+    CliResult blank = runPpmcl("info " + tinySceneFile(), "PPMCL_DEVICE=' '");
+    EXPECT_EQ(blank.exitCode, 2) << blank.output; // a space matched every device's name
+    EXPECT_TRUE(contains(blank.output, "got a blank value")) << blank.output;
+}
+
+TEST(Errors, SceneArgumentThatIsNoFileIsNamedAsSuch) {
+    CliResult empty = runPpmcl("info ''");
+    EXPECT_EQ(empty.exitCode, 2);
+    EXPECT_TRUE(contains(empty.output, "the scene file's path is empty")) << empty.output; // was "ppmcl: : cannot open"
+    CliResult directory = runPpmcl("info " + ::testing::TempDir());
+    EXPECT_EQ(directory.exitCode, 2);
+    EXPECT_TRUE(contains(directory.output, "is a directory; expected a JSON scene file")) << directory.output; // was "not valid JSON"
+}
+
+TEST(Errors, GreyAndAlphaPngsAreComparedByTheirColour) {
+    fs::path directory = fs::path(::testing::TempDir()) / "ppmcl-errors";
+    fs::create_directories(directory);
+    auto writePng = [&](const std::string& name, int channels, unsigned char alpha) {
+        std::string path = (directory / name).string();
+        std::vector<unsigned char> pixels;
+        for (int i = 0; i < 16; ++i) {
+            for (int c = 0; c < (channels >= 3 ? 3 : 1); ++c) pixels.push_back(128);
+            if (channels == 2 || channels == 4) pixels.push_back(alpha);
+        }
+        auto out = OIIO::ImageOutput::create(path);
+        OIIO::ImageSpec spec(4, 4, channels, OIIO::TypeDesc::UINT8);
+        if (channels == 2 || channels == 4) spec.alpha_channel = channels - 1;
+        EXPECT_TRUE(out && out->open(path, spec) && out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) && out->close());
+        return path;
+    };
+    std::string grey = writePng("grey.png", 1, 0), greyAlpha = writePng("grey-alpha.png", 2, 255);
+    std::string rgb = writePng("rgb.png", 3, 0), transparent = writePng("rgba-clear.png", 4, 0);
+    for (const auto& [a, b] : {std::pair{grey, greyAlpha}, std::pair{grey, rgb}, std::pair{rgb, transparent}}) {
+        CliResult r = runPpmcl("compare " + a + " " + b);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        // Alpha was read as green and blue (RMSE 0.64), and a clear pixel's colour as black.
+        EXPECT_TRUE(contains(r.output, "RMSE 0 ")) << a << " " << b << ": " << r.output;
+    }
 }

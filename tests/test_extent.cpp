@@ -15,6 +15,7 @@
 #include "film/metrics.h"
 #include "opencl_fixture.h"
 #include "render/renderer.h"
+#include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
 
 using namespace ppmcl;
@@ -273,5 +274,78 @@ TEST(Extent, ObjNumbersAreReadStrictlyWithTheirLine) {
     EXPECT_NE(meshError(good + "f 1 2 99999999999999999999\n").find("line 4: face index \"99999999999999999999\""), std::string::npos);
     EXPECT_NE(meshError(good + "f 1 2 4\n").find("line 4: face index \"4\": expected a vertex number in 1..3"), std::string::npos);
     EXPECT_NE(meshError(good + "f 1 2 3\n", {1e308, 0, 0}).find(".translate: expected coordinates within"), std::string::npos);
+    std::filesystem::remove_all(dir);
+}
+
+// What float cannot aim is refused, not rendered black or striped (second hostile pass).
+TEST(Extent, WhatFloatCannotAimIsRefused) {
+    json far = sphereScene();
+    far["lights"][0]["position"] = {4e14, 6e14, 3e14}; // 7e13 scene sizes away: 1 - cos of 1e-28 and less
+    EXPECT_NE(loadError(far).find("lights[0].position: expected a point within 1e12 times the geometry's size"), std::string::npos);
+    json telephoto = sphereScene();
+    double d = 1e8;
+    telephoto["camera"]["eye"] = {0, 0.8 + 0.3 * d, d};
+    telephoto["camera"]["fov_y"] = 2 * std::atan(2.5 / d) * 180 / M_PI; // 2e-8 rad per pixel: stripes
+    EXPECT_NE(loadError(telephoto).find("camera.fov_y: expected a field of view of at least"), std::string::npos);
+    json sun = sphereScene();
+    sun["lights"][0]["position"] = {4e6, 6e6, 3e6}; // a million sizes away: fine
+    EXPECT_EQ(loadError(sun), "");
+}
+
+// A far bright light that sees the scene in a narrow cone sends few photons there; choosing
+// lights by total power gave it nearly all photons and a lamp beside the scene 1e-5 of them,
+// so photon-borne light from the lamp vanished at ordinary counts (mean 14 % low against
+// shadow rays). Lights are chosen by the power they send into the directions guiding samples.
+// Measured: photons against rays 1.002 in mean (was 0.86).
+TEST(Extent, LightsAreChosenByThePowerTheySendTowardTheScene) {
+    json scene = sphereScene(32, 24);
+    scene["render"]["photons"] = 400'000;
+    scene["render"]["batch"] = 400'000;
+    scene["lights"] = {{{"type", "point"}, {"position", {400, 600, 300}}, {"intensity", {1e6, 1e6, 1e6}}},
+                       {{"type", "point"}, {"position", {0, 3, 2}}, {"intensity", {10, 10, 10}}}};
+    Scene parsed = parseScene(scene.dump(), "two.json");
+    EmissionGuide guide = guideEmission(parsed, Skips{}, 4);
+    // The sun sends 1e6 W/sr into the 6e-4 sr of the scene's sphere (620 W), the lamp half of
+    // its 126 W (guided half-spaces): 9 % of the photons, where total power gave it 1e-5.
+    EXPECT_NEAR(guide.lights[1].selectProbability, 0.086, 0.01);
+    scene["render"]["direct"] = "photons";
+    Image photons = render(scene);
+    scene["render"]["direct"] = "rays";
+    Image rays = render(scene);
+    EXPECT_NEAR(mean(photons) / mean(rays), 1.0, 0.03);
+}
+
+// The batch rule froze nothing: a radius whose square underflowed gave 0 / 0 (NaN pixels,
+// exit 0). The smallest R0 the settings allow now stays finite as its HitPoints freeze.
+TEST(Extent, BatchRuleAtTheSmallestRadiusStaysFinite) {
+    json scene = sphereScene(32, 24);
+    scene["render"]["update"] = "batch";
+    scene["render"]["initial_radius"] = 1e-18;
+    scene["render"]["photons"] = 200'000;
+    scene["render"]["batch"] = 50'000;
+    expectFinite(render(scene));
+    scene["render"]["initial_radius"] = 1e-19;
+    EXPECT_NE(loadError(scene).find("render.initial_radius"), std::string::npos);
+}
+
+TEST(Extent, ObjLinesReadAsAnEditorShowsThem) {
+    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("ppmcl-extent-obj-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    auto meshError = [&](const std::string& obj) {
+        std::ofstream(dir / "mesh.obj", std::ios::binary) << obj;
+        json scene = sphereScene();
+        scene["shapes"].push_back({{"type", "mesh"}, {"file", "mesh.obj"}, {"material", "floor"}});
+        try {
+            parseScene(scene.dump(), (dir / "scene.json").string());
+        } catch (const SceneError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    // A leading +, comments after the numbers: valid OBJ, refused or misread before.
+    EXPECT_EQ(meshError("v +1 0 -1\nv -1 0 -1#c\nv 0 1 0\nf 1 2 3 # a triangle\n"), "");
+    // A byte-order mark and CRLF line ends: the line number is the editor's.
+    EXPECT_NE(meshError("\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 4\r\n").find("line 4: face index \"4\""), std::string::npos);
+    EXPECT_NE(meshError("v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2\r").find("line 4: a face needs at least 3 vertices"), std::string::npos);
     std::filesystem::remove_all(dir);
 }

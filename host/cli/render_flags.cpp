@@ -34,6 +34,7 @@ void RenderFlags::apply(RenderSettings& s) const {
     if (floatSums) s.doubleSums = false;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
+        if (item.empty()) throw UsageError("--no-skip=: expected " + std::string(kSkipNames) + ", got an empty value");
         if (item == "all") k = Skips::none();
         else if (item == "guiding") k.guiding = false;
         else if (item == "caustic-guiding") k.causticGuiding = false;

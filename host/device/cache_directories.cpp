@@ -40,7 +40,11 @@ static void preparePoclCache() {
     const char* xdg = std::getenv("XDG_CACHE_HOME");
     const char* home = std::getenv("HOME");
     std::string variable, directory;
-    if (explicitDirectory && *explicitDirectory) {
+    // The XDG base directory spec ignores a relative XDG_CACHE_HOME; so does ppmcl.
+    if (xdg && !fs::path(xdg).is_absolute()) xdg = nullptr;
+    // Set but empty or blank, POCL_CACHE_DIR makes PoCL assert at start: it is unusable too.
+    bool blank = explicitDirectory && std::string(explicitDirectory).find_first_not_of(" \t") == std::string::npos;
+    if (explicitDirectory) {
         variable = "POCL_CACHE_DIR";
         directory = explicitDirectory;
     } else if (xdg && *xdg) {
@@ -50,7 +54,12 @@ static void preparePoclCache() {
         variable = "HOME";
         directory = (fs::path(home ? home : "/tmp") / ".cache" / "pocl" / "kcache").string();
     }
-    std::string problem = directoryProblem(directory);
+    std::string problem = blank ? "it is empty" : directoryProblem(directory);
+    if (blank) directory = "\"" + directory + "\"";
+    if (problem.empty() && !explicitDirectory && xdg == nullptr && std::getenv("XDG_CACHE_HOME")) {
+        setenv("POCL_CACHE_DIR", directory.c_str(), 1); // PoCL would take the relative one
+        return;
+    }
     if (problem.empty()) return;
     const char* tmp = std::getenv("TMPDIR");
     std::string pattern = (fs::path(tmp && *tmp ? tmp : "/tmp") / "ppmcl-pocl-XXXXXX").string();

@@ -93,7 +93,8 @@ void writeEntryFile(const fs::path& path, const std::vector<unsigned char>& byte
 std::string cacheDirectory() {
     const char* xdg = std::getenv("XDG_CACHE_HOME");
     const char* home = std::getenv("HOME");
-    fs::path base = xdg && *xdg ? fs::path(xdg) : fs::path(home ? home : "/tmp") / ".cache";
+    // A relative XDG_CACHE_HOME is ignored, as the XDG base directory spec says.
+    fs::path base = xdg && *xdg && fs::path(xdg).is_absolute() ? fs::path(xdg) : fs::path(home ? home : "/tmp") / ".cache";
     return (base / "ppmcl").string();
 }
 

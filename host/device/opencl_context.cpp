@@ -101,6 +101,10 @@ static std::string listForMessage(const std::vector<DeviceDescription>& devices)
 static const DeviceDescription& selectDevice(const std::vector<DeviceDescription>& devices, const std::string& selector,
                                              const std::string& source) {
     if (selector.empty()) return devices[0];
+    // A blank name would match every device's name: refused, as an empty one is.
+    if (selector.find_first_not_of(" \t") == std::string::npos)
+        throw UsageError(source + ": expected an index or part of a device name, got a blank value; the devices are:" +
+                         listForMessage(devices));
     if (selector.find_first_not_of("0123456789") == std::string::npos) {
         errno = 0;
         unsigned long long index = std::strtoull(selector.c_str(), nullptr, 10);
@@ -117,7 +121,10 @@ OpenClContext::OpenClContext(const std::string& requested) {
     std::vector<DeviceDescription> devices = listDevices();
     const char* environment = std::getenv("PPMCL_DEVICE");
     const DeviceDescription* chosen = nullptr;
-    if (requested.empty() && environment && *environment)
+    if (requested.empty() && environment && !*environment)
+        throw UsageError("PPMCL_DEVICE: set but empty; expected an index from `ppmcl devices` or part of a device name "
+                         "(unset it for the first device)");
+    if (requested.empty() && environment)
         chosen = &selectDevice(devices, environment, std::string("PPMCL_DEVICE=") + environment);
     else
         chosen = &selectDevice(devices, requested, "--device " + requested);

@@ -59,15 +59,20 @@ void writeImage(const Image& image, const std::string& path, const std::map<std:
 }
 
 Image readImage(const std::string& path) {
-    auto input = OIIO::ImageInput::open(path);
+    // Colour as stored: OpenImageIO would otherwise multiply a PNG's colour by its alpha.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto input = OIIO::ImageInput::open(path, &config);
     if (!input) throw std::runtime_error(path + ": cannot read the image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = input->spec();
     Image image(spec.width, spec.height);
     std::vector<float> all(size_t(spec.width) * spec.height * spec.nchannels);
     if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
         throw std::runtime_error(path + ": cannot read the image: " + input->geterror());
+    // Grey (with or without alpha) fills all three channels; an alpha channel is not colour.
+    bool grey = spec.nchannels < 3;
     for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i)
-        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = all[i * spec.nchannels + std::min(c, spec.nchannels - 1)];
+        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = all[i * spec.nchannels + (grey ? 0 : c)];
     return image;
 }
 

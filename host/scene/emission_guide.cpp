@@ -146,6 +146,25 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         guide.cones.insert(guide.cones.end(), cones.begin(), cones.end());
         guide.causticLights += 1;
     }
+    // Lights are chosen in proportion to the power they send into the directions guiding
+    // samples, not their total: a sun that sees the scene in 1e-12 of its sphere would
+    // otherwise take nearly every photon from a lamp beside the scene. The guided flux
+    // already carries the sampled share, so every photon of every light carries about the
+    // same flux.
+    std::vector<double> weights;
+    double total = 0;
+    for (const Light& light : guide.lights) {
+        weights.push_back((double(light.power.x) + light.power.y + light.power.z) / 3 * (1 - guide.skippedDirections(light)));
+        total += weights.back();
+    }
+    if (total > 0) {
+        double cumulative = 0;
+        for (size_t i = 0; i < guide.lights.size(); ++i) {
+            cumulative += weights[i] / total;
+            guide.lights[i].selectProbability = float(weights[i] / total);
+            guide.lights[i].selectCdf = float(cumulative);
+        }
+    }
     return guide;
 }
 

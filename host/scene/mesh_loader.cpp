@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 
 #include "scene/scene_loader.h"
@@ -16,13 +17,27 @@ namespace {
 // tinyobjloader reads "nan", "inf" and "0x10" as 0 and wraps a face index past 2^63 into the
 // last vertex, without a word. So the lines it uses (v and f) are checked here first, strictly:
 // every vertex coordinate a finite decimal number, every face index an integer naming a vertex
-// defined above it (negative: counted back from the last one).
-void checkObjNumbers(const std::string& file, const std::function<void(const std::string&)>& fail) {
+// defined above it (negative: counted back from the last one). Returns the text tinyobjloader
+// then parses: without a byte-order mark, comments or CR line ends, so that what this check
+// read and what it reads are the same lines.
+std::string checkObjNumbers(const std::string& file, const std::function<void(const std::string&)>& fail) {
     std::ifstream in(file, std::ios::binary);
     if (!in) fail("cannot open the file");
-    std::string line, token;
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+    // CRLF and lone CR line ends as LF, so line numbers are those an editor shows.
+    std::string lineFeeds;
+    for (size_t i = 0; i < text.size(); ++i) {
+        if (text[i] != '\r') lineFeeds += text[i];
+        else if (i + 1 >= text.size() || text[i + 1] != '\n') lineFeeds += '\n';
+    }
+    text.swap(lineFeeds);
+    std::istringstream lines(text);
+    std::string cleaned, line, token;
     long long vertices = 0;
-    for (long long number = 1; std::getline(in, line); ++number) {
+    for (long long number = 1; std::getline(lines, line); ++number) {
+        line = line.substr(0, line.find('#'));
+        cleaned += line + "\n";
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
@@ -30,11 +45,11 @@ void checkObjNumbers(const std::string& file, const std::function<void(const std
         auto where = [&](const std::string& what) { fail("line " + std::to_string(number) + ": " + what); };
         int count = 0;
         while (words >> token) {
-            if (token[0] == '#') break;
             ++count;
             if (keyword == "v") {
                 double x = 0;
-                auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), x);
+                const char* begin = token.data() + (token[0] == '+' ? 1 : 0);
+                auto [end, error] = std::from_chars(begin, token.data() + token.size(), x);
                 if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(x))
                     where("vertex coordinate \"" + token + "\": expected a finite decimal number");
                 continue;
@@ -50,7 +65,9 @@ void checkObjNumbers(const std::string& file, const std::function<void(const std
             if (count < 3) where("a vertex needs 3 coordinates");
             ++vertices;
         }
+        if (keyword == "f" && count < 3) where("a face needs at least 3 vertices");
     }
+    return cleaned;
 }
 
 } // namespace
@@ -61,12 +78,12 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
     };
     if (!std::filesystem::is_regular_file(file)) fail("no such file; expected an OBJ mesh");
-    checkObjNumbers(file, fail);
+    std::string text = checkObjNumbers(file, fail);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.mtl_search_path = ""; // materials come from the scene file, not from .mtl files
     tinyobj::ObjReader reader;
-    if (!reader.ParseFromFile(file, config)) fail("not a valid OBJ file: " + reader.Error());
+    if (!reader.ParseFromString(text, "", config)) fail("not a valid OBJ file: " + reader.Error());
     const auto& positions = reader.GetAttrib().vertices;
     size_t added = 0, degenerate = 0;
     for (const auto& shape : reader.GetShapes()) {

@@ -1,5 +1,6 @@
 #include "scene/scene_loader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@ using nlohmann::json;
 
 // The range float rendering supports: squared distances of kMaxCoordinate stay finite, and a
 // length must span 2^7 float steps of the coordinates where it sits.
+constexpr double kMinPixelAngle = 0x1p-20, kMaxLightDistanceOverSize = 1e12;
 constexpr double kMinLength = 1e-18, kMinRelativeLength = 0x1p-16;
 // Powers, intensities and radiances stay below float's largest value with a margin (the
 // renderer rescales them to the brightest light, so no photon sum comes near it).
@@ -159,7 +161,12 @@ public:
             if (!known) {
                 std::string list;
                 for (const char* key : allowed) list += std::string(list.empty() ? "" : ", ") + key;
-                throw SceneError(file_ + ": " + child(it.key().c_str()) + ": unknown field; expected one of " + list);
+                // A key is quoted as a value is (escaped, cut short) when it is long or holds control characters.
+                const std::string& key = it.key();
+                bool plain = key.size() <= kQuoteLength &&
+                             std::all_of(key.begin(), key.end(), [](char c) { return (unsigned char)c >= 0x20 && c != 0x7f; });
+                throw SceneError(file_ + ": " + child(plain ? key.c_str() : describe(json(key)).c_str()) +
+                                 ": unknown field; expected one of " + list);
             }
         }
         return *this;
@@ -217,11 +224,12 @@ public:
         if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("coordinates"));
         return v;
     }
-    // A direction or edge: non-zero, and short enough for its square to stay finite.
+    // A direction or edge: non-zero, and short enough for its square to stay finite (an edge
+    // may span the whole range, from -1e15 to 1e15).
     glm::vec3 vector() const {
         glm::vec3 v = vec3();
         if (v == glm::vec3(0)) fail("a non-zero vector");
-        if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("components"));
+        if (maxMagnitude(v) > 2 * kMaxCoordinate) fail("components within +-2e15 (beyond it, squared lengths overflow float)");
         return v;
     }
     // A length at `anchor`: float can represent it there only if it spans many float steps
@@ -298,6 +306,15 @@ void parseCamera(const Field& camera, CameraSpec& spec) {
     if (!(maxMagnitude(forward) > kMinRelativeLength * std::max(maxMagnitude(spec.eye), maxMagnitude(spec.lookAt))))
         camera["look_at"].fail("a point different from camera.eye (farther from it than 2^-16 of their coordinates)");
     if (sineBetween(forward, spec.up) < 1e-4) camera["up"].fail("a vector not parallel to the view direction");
+    // Camera directions are unit vectors: float puts them about 6e-8 rad apart, so a pixel
+    // must span many of those steps or the image breaks into stripes (a telephoto view from far away).
+    double pixelAngle = spec.fovY * M_PI / 180 / spec.height;
+    if (pixelAngle < kMinPixelAngle) {
+        std::ostringstream why;
+        why << "a field of view of at least " << kMinPixelAngle * spec.height * 180 / M_PI << " degrees at height "
+            << spec.height << " (float directions are 6e-8 rad apart: a pixel must span 2^-20 rad)";
+        camera["fov_y"].fail(why.str());
+    }
 }
 
 void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index) {
@@ -382,6 +399,7 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
                 }
             }
             std::filesystem::path file = s["file"].string();
+            if (file.empty()) s["file"].fail("the path of an OBJ file");
             if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
             loadMesh(scene, file.string(), s.path(), p.material, scale, translate);
         } else {
@@ -470,10 +488,31 @@ Scene parseScene(const std::string& text, const std::string& path) {
     parseLights(top["lights"], scene);
     if (top.has("render")) parseRender(top["render"], scene.render);
     finalizeScene(scene);
+    // A point light far beyond the scene's size is aimed at it through a cone whose 1 - cos
+    // is (size / distance)^2 / 2: past 1e12 sizes that leaves float's normal range.
+    Bounds geometry;
+    for (const Primitive& p : scene.primitives) geometry.grow(primitiveBounds(p));
+    glm::dvec3 centre = glm::dvec3(geometry.lo + geometry.hi) * 0.5;
+    double size = glm::length(glm::dvec3(geometry.hi - geometry.lo)) * 0.5;
+    const json& lights = top["lights"].value();
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const json& light = lights[i];
+        if (!light.contains("position")) continue;
+        glm::vec3 p = top["lights"].at(i)["position"].point();
+        double distance = glm::length(glm::dvec3(p) - centre);
+        if (size > 0 && distance > kMaxLightDistanceOverSize * size) {
+            std::ostringstream why;
+            why << "a point within 1e12 times the geometry's size (" << size << ") of it; this one is " << distance / size
+                << " times as far, beyond what float can aim photons from (a sun: put it 1e6 sizes away, intensity times distance^2)";
+            top["lights"].at(i)["position"].fail(why.str());
+        }
+    }
     return scene;
 }
 
 Scene loadScene(const std::string& path) {
+    if (path.empty()) throw SceneError("the scene file's path is empty; expected a JSON scene file");
+    if (std::filesystem::is_directory(path)) throw SceneError(path + ": is a directory; expected a JSON scene file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(path + ": cannot open the scene file");
     std::stringstream text;

@@ -16,8 +16,9 @@ const std::vector<Setting>& renderSettingsTable() {
          "none", false, [](RenderSettings& s, const SettingValue& v) { s.timeLimitSeconds = v.number; }},
         {"alpha", "alpha", "radius reduction", SettingType::Number, noCount, noCount, 0, 1, true, true, {}, "0.5", true,
          [](RenderSettings& s, const SettingValue& v) { s.alpha = v.number; }},
+        // R0^2 must be a normal float, and stay finite: the same length range as the loader's.
         {"initial_radius", "radius", "R0, the HitPoints' initial radius (scene units)", SettingType::Number, noCount,
-         noCount, 0, INFINITY, true, true, {}, "0.5", true,
+         noCount, 1e-18, 1e15, false, false, {}, "0.5", true,
          [](RenderSettings& s, const SettingValue& v) { s.initialRadius = v.number; }},
         {"max_depth", "max-depth", "specular depth of eye paths, bounces of photon paths", SettingType::Count, 1, 32, 0,
          0, false, false, {}, "10", true, [](RenderSettings& s, const SettingValue& v) { s.maxDepth = int(v.count); }},
