@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -56,11 +57,15 @@ std::string compareKeys() {
 std::vector<Configuration> configurations(const RenderSettings& base, const std::vector<std::string>& compare) {
     std::string keys = compareKeys();
     std::vector<Configuration> result = {{"", base}};
+    std::set<std::string> seen;
     for (const std::string& axis : compare) {
         size_t equals = axis.find('=');
         if (equals == std::string::npos)
             throw UsageError("--compare " + axis + ": expected KEY=VALUE,VALUE,... with KEY among " + keys);
         std::string key = axis.substr(0, equals);
+        // A key twice would take the later value in every configuration under both labels.
+        if (!seen.insert(key).second)
+            throw UsageError("--compare " + axis + ": " + key + " is already an axis; give its values once, as " + key + "=A,B");
         const Setting* setting = findSettingByFlag(key);
         if (key != "no-skip" && !(setting && setting->comparable))
             throw UsageError("--compare " + axis + ": expected a key among " + keys + ", got \"" + key + "\"");

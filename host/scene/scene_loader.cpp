@@ -252,7 +252,8 @@ public:
     glm::vec3 color(double hi) const { // each component in [0, hi]
         glm::vec3 c = vec3();
         for (int i = 0; i < 3; ++i)
-            if (c[i] < 0 || c[i] > hi) {
+            // In double, as given: a bound of 1e37 / (4 pi) must admit the value that gives 1e37.
+            if (value_[i].get<double>() < 0 || value_[i].get<double>() > hi * (1 + 1e-15)) {
                 std::ostringstream range;
                 range << "3 components in [0, " << hi << "]";
                 fail(range.str());
