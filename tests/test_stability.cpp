@@ -9,7 +9,9 @@
 #include <fstream>
 #include <random>
 
+#include "accel/bvh.h"
 #include "film/metrics.h"
+#include "kernels/shared/geometry.h"
 #include "kernels/shared/estimator.h"
 #include "opencl_fixture.h"
 #include "render/radius_schedule.h"
@@ -435,6 +437,47 @@ TEST(Geometry, NoSelfIntersectionAcneOnAFloor) {
     EXPECT_GT(checked, 64 * 20);
 }
 
+namespace {
+
+// With direct light by rays, a point light's share of each pixel is exact (no noise): the
+// HitPoint's weight times I cos / d^2 where its shadow ray is free, traced here on the host
+// with the same shared BVH code. Everything else (indirect light, sphere lights) only adds,
+// so the image must hold at least that: a black, dimmed or wrongly weighted image fails.
+// Returns the pixel channels the bound met (lit, above 1e-6).
+int expectAtLeastThePointLightsLight(const Scene& scene, const Renderer& renderer, const Image& image, const std::string& what) {
+    Bvh bvh = buildBvh(scene.primitives);
+    std::vector<double> least(image.rgb.size(), 0.0);
+    for (const HitPoint& h : renderer.hitPoints()) {
+        float3 point = XYZ(h.position), normal = XYZ(h.normal);
+        float3 origin = point + normal * h.position.w;
+        for (const Light& light : scene.lights) {
+            if (light.type != LIGHT_POINT) continue;
+            float3 toLight = XYZ(light.position) - point;
+            float distance2 = dot(toLight, toLight);
+            float cosine = dot(toLight / std::sqrt(distance2), normal);
+            if (cosine <= 0) continue;
+            float3 shadowRay = XYZ(light.position) - origin;
+            float shadowLength = length(shadowRay);
+            int unused;
+            if (traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unused) != NO_HIT)
+                continue;
+            double irradiance[3] = {light.radiance.x * cosine / distance2, light.radiance.y * cosine / distance2,
+                                    light.radiance.z * cosine / distance2};
+            const float weight[3] = {h.weight.x, h.weight.y, h.weight.z};
+            for (int c = 0; c < 3; ++c) least[size_t(h.pixel) * 3 + c] += weight[c] * irradiance[c];
+        }
+    }
+    int met = 0;
+    for (size_t i = 0; i < least.size(); ++i) {
+        EXPECT_GE(image.rgb[i], least[i] * (1 - 1e-3)) << "pixel " << i / 3 << " channel " << i % 3 << ": " << what;
+        if (image.rgb[i] < least[i] * (1 - 1e-3)) return met; // one report per scene is enough
+        met += least[i] > 1e-6;
+    }
+    return met;
+}
+
+} // namespace
+
 TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
     std::mt19937 rng(2026);
     std::uniform_real_distribution<double> u(0, 1);
@@ -442,6 +485,7 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
     std::string meshPath = ::testing::TempDir() + "/random-mesh.obj";
     std::ofstream(meshPath) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
     std::pair<double, std::string> slowest{0, ""};
+    int litPixels = 0;
     const int count = std::getenv("PPMCL_RANDOM_SCENES") ? std::atoi(std::getenv("PPMCL_RANDOM_SCENES")) : 200;
     for (int n = 0; n < count; ++n) {
         json scene;
@@ -483,10 +527,19 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
             continue; // e.g. a degenerate random quad or an up vector along the view: refused, rightly
         }
         auto start = std::chrono::steady_clock::now();
-        expectFiniteNonNegative(render(parsed, parsed.render), scene.dump());
+        Renderer renderer(parsed, parsed.render, context());
+        renderer.begin();
+        while (!renderer.finished()) renderer.step(parsed.render.batch);
+        Image image = renderer.snapshot();
+        expectFiniteNonNegative(image, scene.dump());
+        if (HasFatalFailure()) return;
+        if (parsed.render.direct == DirectLight::Rays) litPixels += expectAtLeastThePointLightsLight(parsed, renderer, image, scene.dump());
         if (HasFatalFailure()) return;
         double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         slowest = std::max(slowest, std::make_pair(seconds, scene.dump()));
     }
-    std::printf("slowest random scene: %.2f s: %s\n", slowest.first, slowest.second.c_str());
+    // Measured: 630 pixel channels over the first 40 scenes (PPMCL_RANDOM_SCENES=40).
+    EXPECT_GT(litPixels, 500) << "the lower bound must meet lit pixels, or it checks nothing";
+    std::printf("pixel channels under the point lights' bound: %d; slowest random scene: %.2f s: %s\n", litPixels,
+                slowest.first, slowest.second.c_str());
 }
