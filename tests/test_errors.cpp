@@ -292,3 +292,23 @@ TEST(Errors, GreyAndAlphaPngsAreComparedByTheirColour) {
         EXPECT_TRUE(contains(r.output, "RMSE 0 ")) << a << " " << b << ": " << r.output;
     }
 }
+
+TEST(Errors, EmptyNoSkipAndRepeatedCompareAxesAreRefused) {
+    CliResult noSkip = runPpmcl("info " + tinySceneFile() + " --no-skip=");
+    EXPECT_EQ(noSkip.exitCode, 2) << noSkip.output; // was every skip off, as the bare flag
+    EXPECT_TRUE(contains(noSkip.output, "--no-skip=: expected all or a skip's name")) << noSkip.output;
+    CliResult twice = runPpmcl("bench " + tinySceneFile() + " --reference x.exr --compare update=photon --compare update=batch");
+    EXPECT_EQ(twice.exitCode, 2) << twice.output; // was one configuration labelled with both
+    EXPECT_TRUE(contains(twice.output, "update is already an axis")) << twice.output;
+}
+
+TEST(Errors, CompareRefusesARegionOutsideBeforePrintingAnything) {
+    fs::path directory = fs::path(::testing::TempDir()) / "ppmcl-errors";
+    fs::create_directories(directory);
+    std::string image = (directory / "region.exr").string();
+    writeImage(Image(32, 24), image);
+    CliResult r = runPpmcl("compare " + image + " " + image + " --roi 0,0,32,24");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_FALSE(contains(r.output, "image:  RMSE")) << r.output; // the whole image's figures came first
+    EXPECT_TRUE(contains(r.output, "--roi 0,0,32,24: expected x0,y0,x1,y1 (inclusive) inside the 32x24 image")) << r.output;
+}

@@ -2,6 +2,7 @@
 // and optionally a region.
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "cli/commands.h"
@@ -30,12 +31,17 @@ void addCompareCommand(CLI::App& app, std::function<int()>& run) {
                 }
             };
             ImageError all = compare(Region{}, options->image + " against " + options->reference);
-            std::printf("image:  RMSE %.6g  relMSE %.6g\n", all.rmse, all.relMse);
+            // The region is checked before anything is printed, so a refusal leaves no half answer.
+            std::optional<ImageError> part;
             if (!options->roi.empty()) {
                 const auto& r = options->roi;
-                ImageError part = compare(Region{r[0], r[1], r[2], r[3]}, "--roi (x0,y0,x1,y1, inclusive)");
-                std::printf("region: RMSE %.6g  relMSE %.6g\n", part.rmse, part.relMse);
+                part = compare(Region{r[0], r[1], r[2], r[3]},
+                               "--roi " + std::to_string(r[0]) + "," + std::to_string(r[1]) + "," + std::to_string(r[2]) + "," +
+                                   std::to_string(r[3]) + ": expected x0,y0,x1,y1 (inclusive) inside the " +
+                                   std::to_string(image.width) + "x" + std::to_string(image.height) + " image");
             }
+            std::printf("image:  RMSE %.6g  relMSE %.6g\n", all.rmse, all.relMse);
+            if (part) std::printf("region: RMSE %.6g  relMSE %.6g\n", part->rmse, part->relMse);
             return ExitOk;
         };
     });

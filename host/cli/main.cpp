@@ -1,4 +1,7 @@
 // ppmcl: progressive photon mapping on OpenCL.
+#include <iostream>
+#include <string>
+
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
@@ -11,6 +14,12 @@ int main(int argc, char** argv) {
     ppmcl::addCompareCommand(app, run);
     ppmcl::addBenchCommand(app, run);
     ppmcl::addTuneCommand(app, run);
+    // CLI11 reads "--no-skip=" as the bare flag (all): an empty value must be refused instead.
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--no-skip=") {
+            std::cerr << "ppmcl: --no-skip=: expected all or a skip's name, got an empty value\n";
+            return ppmcl::ExitBadInput;
+        }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
