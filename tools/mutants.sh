@@ -68,11 +68,19 @@ for edit in edits:
         print("did not apply: %s holds the text %d times: %s" % (edit["file"], text.count(edit["find"]), edit["find"]))
         sys.exit(0)
 if action == "apply":
+    # Edits of one file apply in order to the same text, each to the pristine file's words.
+    mutated = {}
     for edit in edits:
         path = os.path.join(source, edit["file"])
         pristine = path + ".pristine"
         if not os.path.exists(pristine): os.replace(path, pristine)
-        text = open(pristine).read().replace(edit["find"], edit["replace"])
+        text = mutated.get(path, open(pristine).read())
+        if text.count(edit["find"]) != 1:
+            print("did not apply: %s holds the text %d times after the edits before it: %s" % (edit["file"], text.count(edit["find"]), edit["find"]))
+            for done in mutated: os.replace(done + ".pristine", done)
+            sys.exit(0)
+        mutated[path] = text.replace(edit["find"], edit["replace"])
+    for path, text in mutated.items():
         open(path, "w").write(text)
     print("ok")
 PY
@@ -82,8 +90,15 @@ names=$(sed -n 's/^== \([^:]*\):.*/\1/p' "$list" | grep -E -- "$only" || true)
 [ -n "$names" ] || { echo "tools/mutants.sh: no mutation matches '$only'" >&2; exit 2; }
 for name in $names; do mutate "$name" revert; done # an interrupted earlier run
 
-run_tests() { # $1: log name; prints the failing tests' names, one a line
-    ctest --test-dir "$build" -R "$tests" -j"$jobs" --timeout 600 > "$log/$1.txt" 2>&1 || true
+# The "tests: REGEX" line of mutation NAME, if any: tests added to the subset for it.
+extra_tests() {
+    awk -v wanted="$1" '/^== /{split(substr($0, 4), part, ":"); name = part[1]} name == wanted && /^tests: /{print substr($0, 8)}' "$list"
+}
+
+run_tests() { # $1: log name, $2: extra tests; prints the failing tests' names, one a line
+    local pattern=$tests
+    [ -n "${2:-}" ] && pattern="$tests|$2"
+    ctest --test-dir "$build" -R "$pattern" -j"$jobs" --timeout 600 > "$log/$1.txt" 2>&1 || true
     sed -n 's/^[[:space:]]*[0-9]* - \(.*\) (\(Failed\|Timeout\|SEGFAULT\|Subprocess aborted\|Exception\|Not Run\).*/\1/p' "$log/$1.txt"
 }
 
@@ -111,7 +126,7 @@ for name in $names; do
         printf '%-40s %s\n' "$name" "did not build: $log/build-$name.txt"
         survivors=$((survivors + 1))
     else
-        red=$(run_tests "$name" | tr '\n' ' ')
+        red=$(run_tests "$name" "$(extra_tests "$name")" | tr '\n' ' ')
         if [ -n "$red" ]; then
             printf '%-40s killed by: %s\n' "$name" "$red"
         else
