@@ -125,14 +125,15 @@ json smallptRoom(bool wallSpheres, uint64_t seed) {
 
 // With the old offset of 1e-5 of the scene's extent (2 units here), light leaked through the
 // corners and contact shadows vanished: 2.5 % off in mean, 0.028 relMSE in 8x8 blocks.
-// Measured now: the sphere room against the quad room 1.1e-4 relMSE in 8x8 blocks, two seeds of
-// the quad room 8e-5; means within 0.1 %.
+// Measured now: the sphere room against the quad room 6.5e-5 relMSE in 8x8 blocks, two seeds of
+// the quad room 1.5e-4; means 1.0012.
 TEST(Extent, WallSpheresOfRadius1e5RenderAsTheirQuadTwin) {
     Image quads = blockMeans(render(smallptRoom(false, 1)), 8);
     Image otherSeed = blockMeans(render(smallptRoom(false, 2)), 8);
     Image spheres = blockMeans(render(smallptRoom(true, 1)), 8);
     double noise = compareImages(otherSeed, quads).relMse;
     double error = compareImages(spheres, quads).relMse;
+    std::printf("wall spheres against quads %.3g, two seeds of the quads %.3g, means %.5f\n", error, noise, mean(spheres) / mean(quads));
     EXPECT_LT(error, std::max(4 * noise, 5e-4)) << "seed noise " << noise;
     EXPECT_NEAR(mean(spheres) / mean(quads), 1.0, 0.01);
 }
@@ -175,8 +176,9 @@ TEST(Extent, CentimetreBallOnAKilometreFloorKeepsItsShadow) {
 
 // A point light moved 1e9 m away along the same line, its intensity times d^2 (a sun): float
 // cannot aim a photon from there at a 1 m ball (its directions are 60 m apart at the ball),
-// so photons start where they enter the scene's sphere. Measured: 1e3 m against 1e9 m 2.7e-5
-// relMSE in 4x4 blocks; two seeds at 1e9 m about 1e-4. Old code: glass and caustic black.
+// so photons start where they enter the scene's sphere. Measured: 1e3 m against 1e9 m 1.1e-5
+// relMSE in 4x4 blocks, two seeds at 1e9 m 8e-6; in the caustic 5.6e-6 against 3.3e-5.
+// Old code: glass and caustic black.
 TEST(Extent, SunAtABillionMetresLightsGlassAsOneAtAThousand) {
     auto sun = [](double distance, uint64_t seed) {
         json scene = sphereScene();
@@ -192,6 +194,8 @@ TEST(Extent, SunAtABillionMetresLightsGlassAsOneAtAThousand) {
     Image far = blockMeans(render(sun(1e9, 1)), 4);
     Image farOtherSeed = blockMeans(render(sun(1e9, 2)), 4);
     double noise = compareImages(farOtherSeed, far).relMse;
+    std::printf("1e9 m against 1e3 m %.3g, two seeds at 1e9 m %.3g; caustic %.3g against %.3g\n", compareImages(far, near).relMse, noise,
+                compareImages(far, near, Region{6, 8, 9, 10}).relMse, compareImages(farOtherSeed, far, Region{6, 8, 9, 10}).relMse);
     EXPECT_GT(noise, 0);
     EXPECT_LT(compareImages(far, near).relMse, std::max(4 * noise, 2e-4)) << "seed noise " << noise;
     // The caustic under the ball (4x4 block rows and columns of 64x48: the ball's shadow).
@@ -201,13 +205,15 @@ TEST(Extent, SunAtABillionMetresLightsGlassAsOneAtAThousand) {
 
 // Radiance does not depend on units: the old intersection multiplied three lengths (1e39 at
 // 1e13: every floor ray missed) and the old offsets followed the scene's size.
-// Measured: 3e-6 relMSE at both scales, against 8e-4 between seeds.
+// Measured: 7e-7 (1e-8) and 1.4e-6 (1e12) relMSE, against 8e-4 between seeds; two runs of one
+// scene differ by about 1e-6 (the order in which photons win the compare-exchange).
 TEST(Extent, SphereScaledBy1e12Or1eMinus8IsTheSameImage) {
     json base = sphereScene();
     Image reference = render(base);
     for (double s : {1e-8, 1e12}) {
         Image image = render(scaled(base, s));
-        EXPECT_LT(compareImages(image, reference).relMse, 1e-4) << "scale " << s;
+        std::printf("scale %g: %.3g\n", s, compareImages(image, reference).relMse);
+        EXPECT_LT(compareImages(image, reference).relMse, 1e-5) << "scale " << s;
     }
 }
 
@@ -296,7 +302,7 @@ TEST(Extent, WhatFloatCannotAimIsRefused) {
 // lights by total power gave it nearly all photons and a lamp beside the scene 1e-5 of them,
 // so photon-borne light from the lamp vanished at ordinary counts (mean 14 % low against
 // shadow rays). Lights are chosen by the power they send into the directions guiding samples.
-// Measured: photons against rays 1.002 in mean (was 0.86).
+// Measured: photons against rays 0.988 to 0.995 in mean over three seeds (was 0.86).
 TEST(Extent, LightsAreChosenByThePowerTheySendTowardTheScene) {
     json scene = sphereScene(32, 24);
     scene["render"]["photons"] = 400'000;
@@ -308,11 +314,15 @@ TEST(Extent, LightsAreChosenByThePowerTheySendTowardTheScene) {
     // The sun sends 1e6 W/sr into the 6e-4 sr of the scene's sphere (620 W), the lamp half of
     // its 126 W (guided half-spaces): 9 % of the photons, where total power gave it 1e-5.
     EXPECT_NEAR(guide.lights[1].selectProbability, 0.086, 0.01);
-    scene["render"]["direct"] = "photons";
-    Image photons = render(scene);
-    scene["render"]["direct"] = "rays";
-    Image rays = render(scene);
-    EXPECT_NEAR(mean(photons) / mean(rays), 1.0, 0.03);
+    for (uint64_t seed : {1, 2, 3}) {
+        scene["render"]["seed"] = seed;
+        scene["render"]["direct"] = "photons";
+        Image photons = render(scene);
+        scene["render"]["direct"] = "rays";
+        Image rays = render(scene);
+        std::printf("seed %llu: photons / rays in mean %.4f\n", (unsigned long long)seed, mean(photons) / mean(rays));
+        EXPECT_NEAR(mean(photons) / mean(rays), 1.0, 0.03) << "seed " << seed;
+    }
 }
 
 // The batch rule froze nothing: a radius whose square underflowed gave 0 / 0 (NaN pixels,
