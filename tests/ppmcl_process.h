@@ -12,23 +12,28 @@
 
 namespace ppmcl::testing {
 
+// ppmcl's cache directory (tuning, programs) for every test that runs the binary.
+inline std::string testCacheDirectory() { return ::testing::TempDir() + "/ppmcl-test-cache"; }
+
 struct Finished {
     int exitCode; // -1 if ended by a signal
     std::string output; // stdout and stderr
 };
 
-// One ppmcl process, its stdout and stderr in one pipe. `environment` (NAME=VALUE ...) is set
-// for it; unless it names them, the cache directory is the test's own (no tuning from the
-// user's) and PoCL's kernel cache is kept under the test's temporary directory.
+// One ppmcl process, its stdout and stderr in one pipe. `environment` is what env(1) takes
+// before the command ("-u NAME" first, then NAME=VALUE ...); unless it names them, the cache
+// directory is the tests' own (no tuning from the user's) and PoCL's kernel cache is kept
+// under the test's temporary directory.
 class PpmclProcess {
 public:
     PpmclProcess(const std::string& arguments, const std::string& environment = "") {
         std::string defaults;
-        if (environment.find("XDG_CACHE_HOME=") == std::string::npos)
-            defaults += "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-outputs-cache ";
-        if (!std::getenv("POCL_CACHE_DIR") && environment.find("POCL_CACHE_DIR=") == std::string::npos)
+        if (environment.find("XDG_CACHE_HOME") == std::string::npos)
+            defaults += "XDG_CACHE_HOME=" + testCacheDirectory() + " ";
+        if (!std::getenv("POCL_CACHE_DIR") && environment.find("POCL_CACHE_DIR") == std::string::npos)
             defaults += "POCL_CACHE_DIR=" + ::testing::TempDir() + "/ppmcl-pocl-cache ";
-        std::string command = "exec env " + defaults + environment + " " + PPMCL_BINARY + " " + arguments;
+        // The caller's "-u NAME" must come before any assignment, so the defaults follow it.
+        std::string command = "exec env " + environment + " " + defaults + PPMCL_BINARY + " " + arguments;
         int channel[2];
         if (pipe(channel) != 0) return;
         pid_ = fork();

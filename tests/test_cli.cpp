@@ -26,7 +26,7 @@ using ppmcl::testing::runPpmcl;
 
 // Starts ppmcl in the background (its own cache directory, output discarded); returns its pid.
 pid_t startPpmcl(const std::string& arguments) {
-    std::string command = "XDG_CACHE_HOME=" + ::testing::TempDir() + "/ppmcl-cli-cache exec " + std::string(PPMCL_BINARY) + " " +
+    std::string command = "XDG_CACHE_HOME=" + ppmcl::testing::testCacheDirectory() + " exec " + std::string(PPMCL_BINARY) + " " +
                           arguments + " > /dev/null 2>&1";
     pid_t child = fork();
     if (child == 0) {
