@@ -152,19 +152,9 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
     // already carries the sampled share, so every photon of every light carries about the
     // same flux.
     std::vector<double> weights;
-    double total = 0;
-    for (const Light& light : guide.lights) {
+    for (const Light& light : guide.lights)
         weights.push_back((double(light.power.x) + light.power.y + light.power.z) / 3 * (1 - guide.skippedDirections(light)));
-        total += weights.back();
-    }
-    if (total > 0) {
-        double cumulative = 0;
-        for (size_t i = 0; i < guide.lights.size(); ++i) {
-            cumulative += weights[i] / total;
-            guide.lights[i].selectProbability = float(weights[i] / total);
-            guide.lights[i].selectCdf = float(cumulative);
-        }
-    }
+    selectLightsByWeight(guide.lights, weights);
     return guide;
 }
 

@@ -85,20 +85,26 @@ Bounds primitiveBounds(const Primitive& p) {
     return box;
 }
 
+void selectLightsByWeight(std::vector<Light>& lights, const std::vector<double>& weights) {
+    double total = 0;
+    for (double w : weights) total += w;
+    if (!(total > 0)) return;
+    double cumulative = 0;
+    for (size_t i = 0; i < lights.size(); ++i) {
+        cumulative += weights[i] / total;
+        lights[i].selectProbability = float(weights[i] / total);
+        lights[i].selectCdf = float(cumulative);
+    }
+}
+
 void finalizeScene(Scene& scene) {
     // A light without power emits no photon; keeping it would only give it probability 0.
     scene.lights.erase(std::remove_if(scene.lights.begin(), scene.lights.end(),
                                       [](const Light& l) { return l.power.x + l.power.y + l.power.z <= 0; }),
                        scene.lights.end());
-    double total = 0;
-    for (const Light& light : scene.lights) total += (light.power.x + light.power.y + light.power.z) / 3.0;
-    double cumulative = 0;
-    for (Light& light : scene.lights) {
-        double share = (light.power.x + light.power.y + light.power.z) / 3.0 / total;
-        cumulative += share;
-        light.selectProbability = float(share);
-        light.selectCdf = float(cumulative);
-    }
+    std::vector<double> powers;
+    for (const Light& light : scene.lights) powers.push_back((double(light.power.x) + light.power.y + light.power.z) / 3);
+    selectLightsByWeight(scene.lights, powers);
     Bounds bounds;
     for (const Primitive& p : scene.primitives) bounds.grow(primitiveBounds(p));
     for (const Light& l : scene.lights) {

@@ -101,4 +101,9 @@ Camera makeCamera(const CameraSpec& spec);
 // no emission guiding (host/scene/emission_guide.h adds it).
 void finalizeScene(Scene& scene);
 
+// Light choice for emission: selectProbability in proportion to `weights` (one per light),
+// selectCdf their running sum. finalizeScene weighs by power, guideEmission by the power sent
+// into the directions it samples.
+void selectLightsByWeight(std::vector<Light>& lights, const std::vector<double>& weights);
+
 } // namespace ppmcl
