@@ -312,3 +312,14 @@ TEST(Errors, CompareRefusesARegionOutsideBeforePrintingAnything) {
     EXPECT_FALSE(contains(r.output, "image:  RMSE")) << r.output; // the whole image's figures came first
     EXPECT_TRUE(contains(r.output, "--roi 0,0,32,24: expected x0,y0,x1,y1 (inclusive) inside the 32x24 image")) << r.output;
 }
+
+TEST(Errors, AllocationCapVariableTakesWholeMebibytesOnly) {
+    // strtoull read "garbage" and "" as a cap of 0 (every render refused as out of memory, exit 3)
+    // and "-1" as no cap at all.
+    for (const char* value : {"garbage", "''", "-1", "99999999999999999999"}) {
+        CliResult r = runPpmcl("render " + tinySceneFile() + " --photons 1k -o " + ::testing::TempDir() + "/cap.exr",
+                               std::string("PPMCL_MAX_ALLOCATION_MB=") + value);
+        EXPECT_EQ(r.exitCode, 2) << value << ": " << r.output;
+        EXPECT_TRUE(contains(r.output, "expected a whole number of MiB")) << value << ": " << r.output;
+    }
+}

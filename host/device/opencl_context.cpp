@@ -176,8 +176,17 @@ cl_ulong OpenClContext::allocationLimit(std::string* why) const {
     auto lower = [&](cl_ulong value, const std::string& because) {
         if (value < limit) limit = value, reason = because;
     };
-    if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB"))
-        lower(std::strtoull(cap, nullptr, 10) << 20, std::string("PPMCL_MAX_ALLOCATION_MB=") + cap);
+    if (const char* cap = std::getenv("PPMCL_MAX_ALLOCATION_MB")) {
+        // Whole MiB only: strtoull read "garbage" and "" as 0 and "-1" as no limit at all.
+        std::string text = cap;
+        errno = 0;
+        unsigned long long mib = text.empty() || text.find_first_not_of("0123456789") != std::string::npos
+                                     ? ~0ull
+                                     : std::strtoull(cap, nullptr, 10);
+        if (errno == ERANGE || mib > (1ull << 40))
+            throw UsageError("PPMCL_MAX_ALLOCATION_MB=" + text + ": expected a whole number of MiB, at most 2^40");
+        lower(cl_ulong(mib) << 20, "PPMCL_MAX_ALLOCATION_MB=" + text);
+    }
     cl_ulong live = *liveBytes_;
     lower(description_.globalMemory > live ? description_.globalMemory - live : 0,
           "its " + mebibytes(description_.globalMemory) + " of global memory hold " + mebibytes(live) + " of buffers already");
