@@ -63,12 +63,6 @@ INLINE float intersectPrimitive(GLOBAL const Primitive* primitive, float3 origin
 #endif
 }
 
-/* Outward geometric normal (not yet turned toward the ray). */
-INLINE float3 primitiveNormal(GLOBAL const Primitive* primitive, float3 point) {
-    if (primitive->type == PRIMITIVE_SPHERE) return normalize(point - XYZ(primitive->a));
-    return normalize(cross(XYZ(primitive->edge1), XYZ(primitive->edge2)));
-}
-
 /* Spawn offsets (after pbrt-v4's error bounds, section 6.8): a new ray leaves a surface from
  * its hit point moved along the normal by a bound on that point's float error, so the offset
  * follows the magnitudes at the hit point, never the size of the whole scene (a 1e5 wall
