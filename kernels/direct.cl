@@ -21,7 +21,7 @@ inline void lightSample(__global const HitPoint* hitPoint, int light, ulong seed
 #endif
 }
 
-__kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes,
+__kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Material* materials,
                           __global const Light* lights, int lightCount,
                           __global const HitPoint* hitPoints, uint hitPointCount,
                           __global float4* directSum, ulong seed, ulong sampleIndex) {
@@ -55,7 +55,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             if (tLight == NO_HIT) tLight = distance - radius; /* grazing the rim in float */
             if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
                 continue;
-            irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * oneMinusCosMax * hitPointResponse(hitPoints + i, direction));
+            irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * oneMinusCosMax * hitPointResponse(hitPoints + i, materials, direction));
             continue;
         }
 #endif
@@ -80,7 +80,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             if (stop <= 0.0f ||
                 traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, stop, 1, &unusedPrimitive) != NO_HIT)
                 continue;
-            irradiance += light->radiance.xyz * (cosine * areaCosine / pointDistance2 * hitPointResponse(hitPoints + i, direction));
+            irradiance += light->radiance.xyz * (cosine * areaCosine / pointDistance2 * hitPointResponse(hitPoints + i, materials, direction));
             continue;
         }
 #endif
@@ -91,7 +91,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         float shadowLength = length(shadowRay);
         if (traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unusedPrimitive) != NO_HIT)
             continue;
-        irradiance += light->radiance.xyz * (cosine / distance2 * hitPointResponse(hitPoints + i, direction));
+        irradiance += light->radiance.xyz * (cosine / distance2 * hitPointResponse(hitPoints + i, materials, direction));
     }
     directSum[hitPoints[i].state] += (float4)(irradiance * hitPoints[i].weight.xyz, 0.0f);
 }

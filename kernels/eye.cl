@@ -7,9 +7,8 @@
 #include "shared/camera.h"
 #include "shared/estimator.h"
 #include "shared/geometry.h"
-#include "shared/microfacet.h"
+#include "shared/materials.h"
 #include "shared/optics.h"
-#include "hitpoint_response.h"
 
 typedef struct {
     float3 origin;
@@ -23,24 +22,6 @@ typedef struct {
      * needs no luck in the branch choice. */
     float emissionScale;
 } EyeRay;
-
-/* The path's first decisions (Fresnel choices, GGX directions) take stratified numbers, the
- * iteration's Halton point in further dimensions rotated per pixel: over the iterations a
- * pixel then sends close to F of its paths each way at the first glass it meets, instead
- * of a binomial count of them. Later decisions take the random stream. */
-#define STRATIFIED_DECISIONS 3
-
-typedef struct {
-    Rng rng;
-    float stratified[STRATIFIED_DECISIONS];
-    int used;
-} PathSampler;
-
-inline float nextDecision(PathSampler* sampler) {
-    float u = sampler->used < STRATIFIED_DECISIONS ? sampler->stratified[sampler->used] : rngNextFloat(&sampler->rng);
-    sampler->used += 1;
-    return u;
-}
 
 /* What an eye ray meets: the distance (NO_HIT: nothing), the primitive (-1 for a sphere
  * light, which eye rays see but which blocks nothing else), and the radiance it sees emitted
@@ -114,9 +95,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
     hitPoints[pixel].pixel = -1; /* none yet */
 #else
     float rasterX = x + 0.5f, rasterY = y + 0.5f, lensU = 0.5f, lensV = 0.5f; /* the thesis' pinhole */
-    PathSampler sampler; /* glossy vertices only: random */
-    sampler.rng = rngCreate(seed ^ 0xE7E9A55UL, (ulong)pixel);
-    sampler.used = STRATIFIED_DECISIONS;
+    PathSampler sampler = randomPathSampler(rngCreate(seed ^ 0xE7E9A55UL, (ulong)pixel)); /* glossy vertices only */
 #endif
     float3 origin, direction;
     cameraRay(camera, rasterX, rasterY, lensU, lensV, &origin, &direction);
@@ -143,12 +122,8 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         float3 facing = entering ? normal : -normal;
         float distance = ray.distance + t;
 
-        int glossy = 0;
-#ifdef HAS_CONDUCTOR
-        glossy = material->type == MATERIAL_CONDUCTOR && material->roughness >= GLOSSY_HITPOINT_ROUGHNESS;
-#endif
-        if (material->type == MATERIAL_DIFFUSE || glossy) {
-            float3 weight = ray.weight * material->color.xyz * (glossy ? 1.0f : 1.0f / PI_F);
+        if (materialHoldsHitPoints(material)) {
+            float3 weight = ray.weight * hitPointWeight(material);
 #ifndef STORE_ZERO_WEIGHT
             /* A black surface reflects nothing: its HitPoint would only slow the photon pass. */
             if (weight.x == 0.0f && weight.y == 0.0f && weight.z == 0.0f) continue;
@@ -167,82 +142,47 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                 hitPoint->position = (float4)(point, hit.offset); /* w: the spawn offset of shadow rays */
                 hitPoint->normal = (float4)(facing, footprint);
                 hitPoint->weight = (float4)(weight, 0.0f);
-                hitPoint->outgoing = (float4)(-ray.direction, glossy ? material->roughness : 0.0f);
+                hitPoint->outgoing = (float4)(-ray.direction, materialIsLambertian(material) ? 0.0f : 1.0f);
                 hitPoint->pixel = pixel;
                 hitPoint->state = pixel; /* the fixed eye pass's host gives each its own */
+                hitPoint->material = primitive->material;
             }
             continue;
         }
         if (ray.depth >= maxDepth) continue;
-        EyeRay reflected;
-        reflected.origin = point + facing * hit.offset;
-        reflected.direction = reflectDirection(ray.direction, facing);
-        reflected.depth = ray.depth + 1;
-        reflected.distance = distance;
-        reflected.emissionScale = 1.0f;
-#ifdef HAS_MIRROR
-        if (material->type == MATERIAL_MIRROR) {
-            reflected.weight = ray.weight * material->color.xyz;
-            pushEyeRay(stack, &stackSize, reflected);
-            continue;
-        }
-#endif
-#ifdef HAS_CONDUCTOR
-        if (material->type == MATERIAL_CONDUCTOR) {
-            /* Smoother than a HitPoint needs: one direction from its visible normals. */
-            ShadingFrame frame = shadingFrame(facing);
-            float sampleWeight;
-            float u1 = nextDecision(&sampler), u2 = nextDecision(&sampler);
-            float3 wi = sampleConductor(toLocal(frame, -ray.direction), material->roughness, u1, u2, &sampleWeight);
-            reflected.direction = toWorld(frame, wi);
-            reflected.weight = ray.weight * material->color.xyz * sampleWeight;
-            pushEyeRay(stack, &stackSize, reflected);
-            continue;
-        }
-#endif
-#ifdef HAS_GLASS
-        float eta = entering ? 1.0f / material->ior : material->ior;
-        float cosIncident = -dot(ray.direction, facing), cosTransmitted;
-        float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
-        EyeRay refracted;
-        refracted.origin = point - facing * hit.offset;
-        refracted.depth = ray.depth + 1;
-        refracted.distance = distance;
-        refracted.emissionScale = 1.0f;
+        MaterialSample next = sampleMaterial(material, -ray.direction, facing, entering, &sampler);
+        EyeRay chosen, other;
+        chosen.origin = point + (next.transmitted ? -facing : facing) * hit.offset;
+        chosen.direction = next.direction;
+        chosen.depth = ray.depth + 1;
+        chosen.distance = distance;
+        chosen.emissionScale = 1.0f;
+        other = chosen;
+        other.origin = point + (next.otherTransmitted ? -facing : facing) * hit.offset;
+        other.direction = next.otherDirection;
+        int split = next.otherWeight.x > 0.0f || next.otherWeight.y > 0.0f || next.otherWeight.z > 0.0f;
 #ifdef EYE_STOCHASTIC
-        /* One branch, chosen with its Fresnel probability: the weight keeps its size. */
-        refracted.direction = reflectance < 1.0f ? refractDirection(ray.direction, facing, eta, cosIncident, cosTransmitted)
-                                                 : reflected.direction;
-        int reflect = nextDecision(&sampler) < reflectance;
+        /* One branch, chosen with its probability: the weight keeps its size. */
 #if defined(HAS_SPHERE_LIGHTS) || defined(HAS_QUAD_LIGHTS)
         /* The other branch's first segment, for its emission only (see EyeRay.emissionScale). */
-        if (reflectance > 0.0f && reflectance < 1.0f) {
-            EyeRay other = reflect ? refracted : reflected;
-            float3 otherWeight = ray.weight * (reflect ? (1.0f - reflectance) * material->color.xyz : (float3)(reflectance));
+        if (split) {
             int unusedPrimitive;
             float3 otherLight;
             traceEyeRay(primitives, nodes, lights, lightCount, other.origin, other.direction, &unusedPrimitive, &otherLight);
-            emitted += otherWeight * otherLight;
-            reflected.emissionScale = reflectance;
-            refracted.emissionScale = 1.0f - reflectance;
+            emitted += ray.weight * next.otherWeight * (1.0f - next.branchProbability) * otherLight;
+            chosen.emissionScale = next.branchProbability;
         }
 #endif
-        if (reflect) {
-            reflected.weight = ray.weight;
-            pushEyeRay(stack, &stackSize, reflected);
-        } else {
-            refracted.weight = ray.weight * material->color.xyz;
-            pushEyeRay(stack, &stackSize, refracted);
-        }
+        chosen.weight = ray.weight * next.weight;
+        pushEyeRay(stack, &stackSize, chosen);
 #else
-        reflected.weight = ray.weight * reflectance;
-        pushEyeRay(stack, &stackSize, reflected);
-        if (reflectance < 1.0f) {
-            refracted.direction = refractDirection(ray.direction, facing, eta, cosIncident, cosTransmitted);
-            refracted.weight = ray.weight * (1.0f - reflectance) * material->color.xyz;
-            pushEyeRay(stack, &stackSize, refracted);
+        /* The thesis' eye pass follows both branches of a smooth dielectric, each weighted. */
+        chosen.weight = ray.weight * next.weight * (split ? next.branchProbability : 1.0f);
+        pushEyeRay(stack, &stackSize, chosen);
+        if (split) {
+            other.weight = ray.weight * next.otherWeight * (1.0f - next.branchProbability);
+            pushEyeRay(stack, &stackSize, other);
         }
-#endif
 #endif
     }
 #ifdef EYE_STOCHASTIC

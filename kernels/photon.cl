@@ -8,6 +8,7 @@
 #include "hitpoint_response.h"
 #include "hitpoint_update.h"
 #include "shared/kdtree.h"
+#include "shared/materials.h"
 #include "shared/optics.h"
 
 /* HitPoints receive only photons arriving on their side of the surface. */
@@ -15,7 +16,7 @@
 
 inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux,
                           __global const HitPoint* hitPoints, __global HitPointState* states,
-                          __global const KdNode* kdNodes, __global const float* kdMaxRadius2,
+                          __global const Material* materials, __global const KdNode* kdNodes, __global const float* kdMaxRadius2,
                           int kdFirstLeaf, __global const float* radius2Table, uint tableSize,
                           float scheduleA, float scheduleB) {
 #ifdef NO_DEPOSITS
@@ -31,7 +32,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
             /* Beyond every radius in the leaf, or on the other side: no update, so no response
              * (a GGX evaluation at a glossy HitPoint) is computed for it. */
             if (distance2 > leafRadius2 || dot(hitPoints[i].normal.xyz, facing) <= NORMAL_COSINE_MIN) continue;
-            float3 weight = hitPoints[i].weight.xyz * hitPointResponse(hitPoints + i, -direction);
+            float3 weight = hitPoints[i].weight.xyz * hitPointResponse(hitPoints + i, materials, -direction);
             updateHitPoint(states + hitPoints[i].state, distance2, flux * weight, radius2Table, tableSize,
                            scheduleA, scheduleB);
         }
@@ -50,9 +51,9 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
                            int maxDepth) {
     uint id = get_global_id(0);
     if (id >= photonCount) return;
-    Rng rng = rngCreate(seed, firstPhoton + id);
+    PathSampler sampler = randomPathSampler(rngCreate(seed, firstPhoton + id));
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, &rng,
+    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
                &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
@@ -67,70 +68,40 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         float3 point = hit.point, normal = hit.normal;
         int entering = dot(direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
-        float3 color = material->color.xyz;
-
-        if (material->type == MATERIAL_DIFFUSE) {
+        if (materialHoldsHitPoints(material)) {
 #ifdef DIRECT_BY_RAYS
             /* Light straight from a light source is sampled by shadow rays instead. */
             if (depth > 0)
 #endif
-                depositPhoton(point, facing, direction, flux, hitPoints, states, kdNodes, kdMaxRadius2,
+                depositPhoton(point, facing, direction, flux, hitPoints, states, materials, kdNodes, kdMaxRadius2,
                               kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
-            float survival = fmax(color.x, fmax(color.y, color.z));
-            if (rngNextFloat(&rng) >= survival) return;
-            flux *= color / survival;
-            origin = point + facing * hit.offset;
+        }
 #ifdef HAS_BOUNCE_GUIDING
+        if (materialIsLambertian(material)) {
+            float3 albedo = material->color.xyz;
+            float survival = fmax(albedo.x, fmax(albedo.y, albedo.z));
+            if (rngNextFloat(&sampler.rng) >= survival) return;
             float bounceWeight;
-            direction = guidedBounce(point, facing, specularSpheres, specularSphereCount, causticBoost, &rng, &bounceWeight);
+            direction = guidedBounce(point, facing, specularSpheres, specularSphereCount, causticBoost, &sampler.rng, &bounceWeight);
             if (bounceWeight == 0.0f) return;
-            flux *= bounceWeight;
-#else
-            direction = sampleCosineHemisphere(facing, rngNextFloat(&rng), rngNextFloat(&rng));
-#endif
-            continue;
-        }
-#ifdef HAS_CONDUCTOR
-        if (material->type == MATERIAL_CONDUCTOR) {
-#ifdef DIRECT_BY_RAYS
-            if (depth > 0)
-#endif
-                if (material->roughness >= GLOSSY_HITPOINT_ROUGHNESS)
-                    depositPhoton(point, facing, direction, flux, hitPoints, states, kdNodes, kdMaxRadius2,
-                                  kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
-            /* Reflected by its visible normals: the flux changes by reflectance x G2 / G1 <= 1. */
-            ShadingFrame frame = shadingFrame(facing);
-            float sampleWeight;
-            float3 wi = sampleConductor(toLocal(frame, -direction), material->roughness, rngNextFloat(&rng),
-                                        rngNextFloat(&rng), &sampleWeight);
-            if (sampleWeight == 0.0f) return;
-            flux *= color * sampleWeight;
+            flux *= albedo / survival * bounceWeight;
             origin = point + facing * hit.offset;
-            direction = toWorld(frame, wi);
             continue;
         }
 #endif
-#ifdef HAS_MIRROR
-        if (material->type == MATERIAL_MIRROR) {
-            flux *= color;
-            origin = point + facing * hit.offset;
-            direction = reflectDirection(direction, facing);
-            continue;
-        }
-#endif
-#ifdef HAS_GLASS
-        /* Reflect or refract with the Fresnel probabilities, so the flux keeps its size. */
-        float eta = entering ? 1.0f / material->ior : material->ior;
-        float cosIncident = -dot(direction, facing), cosTransmitted;
-        float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
-        if (rngNextFloat(&rng) < reflectance) {
-            origin = point + facing * hit.offset;
-            direction = reflectDirection(direction, facing);
+        MaterialSample next = sampleMaterial(material, -direction, facing, entering, &sampler);
+        /* Russian roulette where the photon has just been stored (so the flux never grows:
+         * weights are at most 1); through mirrors and glass it keeps its path and is scaled,
+         * since caustic photons are the scarce ones. */
+        float survival = fmax(next.weight.x, fmax(next.weight.y, next.weight.z));
+        if (survival <= 0.0f) return;
+        if (materialHoldsHitPoints(material) && survival < 1.0f) {
+            if (rngNextFloat(&sampler.rng) >= survival) return;
+            flux *= next.weight / survival;
         } else {
-            origin = point - facing * hit.offset;
-            direction = refractDirection(direction, facing, eta, cosIncident, cosTransmitted);
-            flux *= color;
+            flux *= next.weight;
         }
-#endif
+        origin = point + (next.transmitted ? -facing : facing) * hit.offset;
+        direction = next.direction;
     }
 }

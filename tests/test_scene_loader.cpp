@@ -69,7 +69,7 @@ TEST(SceneLoader, ProjectScenesLoad) {
     // room is the benchmark where the emission skips cannot apply: no specular surface, and
     // the light inside the geometry's box.
     Scene room = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/room.json");
-    EXPECT_FALSE(room.hasMaterial(MATERIAL_MIRROR) || room.hasMaterial(MATERIAL_GLASS));
+    EXPECT_FALSE(room.hasMaterial(MATERIAL_MIRROR) || room.hasMaterial(MATERIAL_DIELECTRIC));
     Bounds geometry;
     for (const Primitive& p : room.primitives) geometry.grow(primitiveBounds(p));
     for (int k = 0; k < 3; ++k) {
@@ -238,6 +238,61 @@ TEST(SceneLoader, ConductorLoadsAsMirrorWhenSmooth) {
     scene["materials"]["brushed"]["roughness"] = 2;
     message = errorOfJson(scene);
     EXPECT_NE(message.find("materials.brushed.roughness: expected a number in [0, 1]"), std::string::npos) << message;
+}
+
+// Named metals load their complex index (eta.w = 1 marks it); "eta" and "k" give one by hand;
+// "glass" is "dielectric" and takes a roughness.
+TEST(SceneLoader, MetalsAndDielectrics) {
+    auto loaded = [](const json& material) {
+        json scene = validScene();
+        scene["materials"]["test"] = material;
+        scene["shapes"][0]["material"] = "test";
+        Scene s = parseScene(scene.dump(), "test.json");
+        return s.materials[s.primitives[0].material];
+    };
+    Material gold = loaded(json::parse(R"({"type": "conductor", "metal": "Au", "roughness": 0.3})"));
+    EXPECT_EQ(gold.type, MATERIAL_CONDUCTOR);
+    EXPECT_FLOAT_EQ(gold.eta.w, 1.0f);
+    EXPECT_NEAR(gold.eta.x, 0.143, 1e-3);
+    EXPECT_NEAR(gold.k.x, 3.983, 1e-3);
+    EXPECT_FLOAT_EQ(gold.color.y, 1.0f); // reflectance defaults to 1: the Fresnel term alone
+    Material silver = loaded(json::parse(R"({"type": "conductor", "metal": "Ag"})"));
+    EXPECT_EQ(silver.type, MATERIAL_MIRROR); // smooth, with its Fresnel term
+    EXPECT_FLOAT_EQ(silver.eta.w, 1.0f);
+    Material custom = loaded(json::parse(R"({"type": "conductor", "eta": [0.2, 0.9, 1.1], "k": [3.9, 2.4, 2.1]})"));
+    EXPECT_FLOAT_EQ(custom.eta.y, 0.9f);
+    EXPECT_FLOAT_EQ(custom.k.z, 2.1f);
+    EXPECT_FLOAT_EQ(custom.eta.w, 1.0f);
+    EXPECT_FLOAT_EQ(loaded(json::parse(R"({"type": "conductor"})")).eta.w, 0.0f); // constant reflectance
+    Material frosted = loaded(json::parse(R"({"type": "glass", "ior": 1.33, "roughness": 0.2})"));
+    EXPECT_EQ(frosted.type, MATERIAL_DIELECTRIC);
+    EXPECT_FLOAT_EQ(frosted.roughness, 0.2f);
+    EXPECT_FLOAT_EQ(frosted.ior, 1.33f);
+    Material clear = loaded(json::parse(R"({"type": "dielectric"})"));
+    EXPECT_EQ(clear.type, MATERIAL_DIELECTRIC);
+    EXPECT_FLOAT_EQ(clear.roughness, 0.0f);
+    EXPECT_FLOAT_EQ(clear.ior, 1.5f);
+
+    struct Bad {
+        const char* material;
+        const char* expected;
+    } bad[] = {
+        {R"({"type": "conductor", "metal": "Pt"})", "materials.test.metal: expected \"Au\", \"Ag\", \"Cu\" or \"Al\""},
+        {R"({"type": "conductor", "metal": "Au", "eta": [1, 1, 1], "k": [1, 1, 1]})", "materials.test.metal: expected either a named metal"},
+        {R"({"type": "conductor", "eta": [1, 1, 1]})", "materials.test.k: missing"},
+        {R"({"type": "conductor", "eta": [0, 1, 1], "k": [1, 1, 1]})", "materials.test.eta: expected 3 numbers in (0, 100]"},
+        {R"({"type": "conductor", "eta": [1, 1, 1], "k": [-1, 1, 1]})", "materials.test.k"},
+        {R"({"type": "glass", "roughness": 1.5})", "materials.test.roughness: expected a number in [0, 1]"},
+        {R"({"type": "dielectric", "metal": "Au"})", "materials.test.metal: unknown field"},
+        {R"({"type": "mirror", "metal": "Au"})", "materials.test.metal: unknown field"},
+    };
+    for (const Bad& b : bad) {
+        json scene = validScene();
+        scene["materials"]["test"] = json::parse(b.material);
+        scene["shapes"][0]["material"] = "test";
+        std::string message = errorOfJson(scene);
+        EXPECT_NE(message.find(b.expected), std::string::npos) << b.material << "\n" << message;
+    }
 }
 
 TEST(SceneLoader, NonFiniteAndMalformedText) {

@@ -64,6 +64,8 @@ TEST_P(SppmEstimator, IterationsMatchTheSequentialDoubleReplay) {
     std::uniform_real_distribution<double> u(0, 1);
     std::vector<PixelReference> reference(pixels);
     std::vector<HitPointState> states(pixels);
+    Material diffuse{}; // every HitPoint's (material 0): its response is 1
+    diffuse.type = MATERIAL_DIFFUSE;
     for (int p = 0; p < pixels; ++p) {
         double r0 = 0.05 + 0.05 * u(rng); // R0 differs per pixel, as auto R0 makes it
         states[p].radius2 = float(r0 * r0);
@@ -137,7 +139,7 @@ TEST_P(SppmEstimator, IterationsMatchTheSequentialDoubleReplay) {
         for (int level = tree.depth - 1; level >= 0; --level)
             run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
         run(deposit, points.size(), buffer(points), buffer(facings), buffer(directions), buffer(fluxes),
-            cl_uint(points.size()), hitPointBuffer, stateBuffer, nodes, maxRadius2, cl_int(tree.firstLeaf()), table,
+            cl_uint(points.size()), hitPointBuffer, stateBuffer, buffer(std::vector<Material>(1, diffuse)), nodes, maxRadius2, cl_int(tree.firstLeaf()), table,
             tableSize, schedule.a, schedule.b);
         run(endBatch, pixels, stateBuffer, cl_uint(pixels), float(alpha), totals);
     }
@@ -435,7 +437,7 @@ TEST(SppmRender, GlossyHitPointsDirectLightMatchesTheGgxLobe) {
     for (const HitPoint& h : renderer.hitPoints()) {
         if (h.outgoing.w <= 0) continue;
         ++glossy;
-        EXPECT_FLOAT_EQ(h.outgoing.w, 0.4f);
+        EXPECT_FLOAT_EQ(scene.materials[h.material].roughness, 0.4f);
         EXPECT_FLOAT_EQ(h.weight.y, 0.7f); // the camera's throughput (1) x reflectance
         dvec p = d3(h.position), n = d3(h.normal), toLight = sub(light, p);
         double d2 = dotd(toLight, toLight);

@@ -27,7 +27,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasPrimitive(PRIMITIVE_QUAD) || scene.hasPrimitive(PRIMITIVE_TRIANGLE), "HAS_PARALLELOGRAMS",
         "the scene has quads or triangles");
     add(scene.hasMaterial(MATERIAL_MIRROR), "HAS_MIRROR", "a shape is a mirror");
-    add(scene.hasMaterial(MATERIAL_GLASS), "HAS_GLASS", "a shape is glass");
+    add(scene.hasMaterial(MATERIAL_DIELECTRIC), "HAS_GLASS", "a shape is a dielectric (glass)");
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");

@@ -43,7 +43,7 @@ int Scene::triangleCount() const {
 bool Scene::hasAreaLight() const { return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD); }
 
 bool Scene::canInterreflect() const {
-    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_GLASS) || hasMaterial(MATERIAL_CONDUCTOR)) return true;
+    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_DIELECTRIC) || hasMaterial(MATERIAL_CONDUCTOR)) return true;
     if (primitives.empty()) return false;
     if (hasPrimitive(PRIMITIVE_SPHERE)) {
         // A lone sphere lit from outside is convex to every photon: its outside cannot see

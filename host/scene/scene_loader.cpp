@@ -344,7 +344,43 @@ void parseCamera(const Field& camera, CameraSpec& spec) {
     parseLens(camera, spec);
 }
 
-const char* const kMaterialTypes = "\"diffuse\", \"mirror\", \"glass\" or \"conductor\"";
+const char* const kMaterialTypes = "\"diffuse\", \"mirror\", \"dielectric\" (or \"glass\") or \"conductor\"";
+
+// Complex refractive indices (eta + i k, relative to air) of the named metals, at the red,
+// green and blue primaries' wavelengths (about 650, 550 and 450 nm), from Palik's measured
+// spectra: the triples RGB renderers commonly use for them.
+struct Metal {
+    const char* name;
+    glm::vec3 eta, k;
+};
+const Metal kMetals[] = {
+    {"Au", {0.143119f, 0.374957f, 1.44248f}, {3.98316f, 2.38572f, 1.60322f}},
+    {"Ag", {0.155265f, 0.116723f, 0.138342f}, {4.82835f, 3.12225f, 2.14696f}},
+    {"Cu", {0.200438f, 0.924033f, 1.10221f}, {3.91295f, 2.45285f, 2.14219f}},
+    {"Al", {1.65746f, 0.880369f, 0.521229f}, {9.22387f, 6.26952f, 4.837f}},
+};
+
+// "metal": a name from kMetals, or "eta" and "k" given as 3 numbers each.
+void parseComplexIndex(const Field& m, Material& material) {
+    if (m.has("metal") && (m.has("eta") || m.has("k"))) m["metal"].fail("either a named metal or \"eta\" and \"k\", not both");
+    if (m.has("metal")) {
+        std::string name = m["metal"].string();
+        for (const Metal& metal : kMetals)
+            if (name == metal.name) {
+                material.eta = toFloat4(metal.eta, 1.0f);
+                material.k = toFloat4(metal.k);
+                return;
+            }
+        m["metal"].fail("\"Au\", \"Ag\", \"Cu\" or \"Al\"");
+    }
+    if (m.has("eta") != m.has("k")) m.failMissing(m.has("eta") ? "k" : "eta", "3 numbers (the complex index eta + i k)");
+    if (m.has("eta")) {
+        glm::vec3 eta = m["eta"].color(100), k = m["k"].color(100);
+        if (!(std::min({eta.x, eta.y, eta.z}) > 0)) m["eta"].fail("3 numbers in (0, 100]");
+        material.eta = toFloat4(eta, 1.0f);
+        material.k = toFloat4(k);
+    }
+}
 
 void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index) {
     if (!materials.value().is_object() || materials.value().empty())
@@ -356,6 +392,7 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
         std::string type = m["type"].string();
         Material material{};
         auto reflectance = [&] { return toFloat4(m.has("reflectance") ? m["reflectance"].color(1) : glm::vec3(1)); };
+        auto roughness = [&] { return m.has("roughness") ? float(m["roughness"].number(0, 1, false, false)) : 0.0f; };
         if (type == "diffuse") {
             m.requireObject({"type", "albedo"});
             if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1]");
@@ -365,17 +402,19 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
             m.requireObject({"type", "reflectance"});
             material.type = MATERIAL_MIRROR;
             material.color = reflectance();
-        } else if (type == "glass") {
-            m.requireObject({"type", "ior", "tint"});
-            material.type = MATERIAL_GLASS;
+        } else if (type == "dielectric" || type == "glass") {
+            m.requireObject({"type", "ior", "tint", "roughness"});
+            material.type = MATERIAL_DIELECTRIC;
             material.ior = m.has("ior") ? float(m["ior"].number(0, 10, true, false)) : 1.5f;
             material.color = toFloat4(m.has("tint") ? m["tint"].color(1) : glm::vec3(1));
+            material.roughness = roughness();
         } else if (type == "conductor") {
-            m.requireObject({"type", "reflectance", "roughness"});
+            m.requireObject({"type", "reflectance", "roughness", "metal", "eta", "k"});
             material.color = reflectance();
-            material.roughness = m.has("roughness") ? float(m["roughness"].number(0, 1, false, false)) : 0.0f;
-            // A smooth conductor with constant reflectance is exactly the mirror: the kernels'
-            // mirror path serves it, and only rough ones need microfacet code.
+            material.roughness = roughness();
+            parseComplexIndex(m, material);
+            // A smooth conductor is the mirror: the kernels' mirror path serves it, and only
+            // rough ones need microfacet code.
             material.type = material.roughness > 0 ? MATERIAL_CONDUCTOR : MATERIAL_MIRROR;
         } else {
             m["type"].fail(kMaterialTypes);

@@ -12,11 +12,13 @@
 #define PRIMITIVE_QUAD 1
 #define PRIMITIVE_TRIANGLE 2
 
-#define MATERIAL_DIFFUSE 0
-#define MATERIAL_MIRROR 1
-#define MATERIAL_GLASS 2
-/* Rough metal: GGX microfacets (shared/microfacet.h); roughness 0 loads as a mirror. */
-#define MATERIAL_CONDUCTOR 3
+/* Material types; every pass dispatches on them in kernels/shared/materials.h alone. */
+typedef enum {
+    MATERIAL_DIFFUSE = 0,
+    MATERIAL_MIRROR = 1,    /* a smooth conductor */
+    MATERIAL_DIELECTRIC = 2, /* glass: smooth (roughness 0) or rough GGX */
+    MATERIAL_CONDUCTOR = 3  /* rough metal: GGX microfacets (shared/microfacet.h) */
+} MaterialType;
 
 #define LIGHT_POINT 0
 #define LIGHT_SPHERE 1
@@ -33,10 +35,14 @@ typedef struct {
 } Primitive;
 
 typedef struct {
-    float4 color; /* diffuse: albedo; mirror, conductor: reflectance; glass: tint per transmission */
-    int type;
-    float ior;
-    float roughness; /* conductor: the GGX alpha, in (0, 1] */
+    float4 color; /* diffuse: albedo; mirror, conductor: reflectance (times the Fresnel term); dielectric: tint per transmission */
+    /* Mirror, conductor: the complex index eta + i k per channel, relative to the outside,
+     * where eta.w = 1 (a named metal); eta.w = 0: no Fresnel term, the colour is the reflectance. */
+    float4 eta;
+    float4 k;
+    int type; /* a MaterialType */
+    float ior; /* dielectric: inside over outside */
+    float roughness; /* conductor, dielectric: the GGX alpha; 0 is smooth */
     int unused1;
 } Material;
 
@@ -106,19 +112,20 @@ typedef struct {
 } KdNode;
 
 /* One HitPoint of an eye pass (thesis §3): where an eye path met its first diffuse surface.
- * At a rough conductor (roughness >= GLOSSY_HITPOINT_ROUGHNESS) the path stops too, and
- * each deposit evaluates its GGX lobe for the photon's direction (kernels/hitpoint_response.h).
+ * On a rough conductor too (materialHoldsHitPoints), where each deposit weighs the photon by
+ * the material's response to its direction (materialResponse, kernels/shared/materials.h).
  * Its photons update the statistics states[state]: its own in the fixed eye pass (the
  * thesis' per-HitPoint statistics), its pixel's in the stochastic one (SPPM), where a new
  * HitPoint of the same pixel continues them every iteration. */
 typedef struct {
     float4 position; /* w: the spawn offset of rays leaving it (the float error of its position) */
     float4 normal;   /* geometric normal turned toward the eye; w: the pixel's footprint radius here */
-    float4 weight;   /* diffuse: path throughput x albedo / pi; glossy: path throughput x reflectance */
-    float4 outgoing; /* glossy: xyz toward the eye, w the GGX roughness; diffuse: w = 0 */
+    float4 weight;   /* path throughput x hitPointWeight (diffuse: albedo / pi; glossy: reflectance) */
+    float4 outgoing; /* xyz: toward the eye; w: 1 where the response depends on directions (glossy), else 0 */
     int pixel;
     int state;
-    int unused0, unused1;
+    int material; /* whose materialResponse weighs each photon (kernels/shared/materials.h) */
+    int unused1;
 } HitPoint;
 
 /* The progressive state of one HitPoint (fixed eye pass) or pixel (stochastic). Per-photon rule: count = photons accepted (k), and

@@ -167,10 +167,11 @@ __kernel void bounceEach(float4 point, float4 normal, __global const float4* sph
 __kernel void depositEach(__global const float4* points, __global const float4* facings,
                           __global const float4* directions, __global const float4* fluxes, uint count,
                           __global const HitPoint* hitPoints, __global HitPointState* states,
-                          __global const KdNode* kdNodes, __global const float* kdMaxRadius2, int kdFirstLeaf,
+                          __global const Material* materials, __global const KdNode* kdNodes,
+                          __global const float* kdMaxRadius2, int kdFirstLeaf,
                           __global const float* radius2Table, uint tableSize, float scheduleA, float scheduleB) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    depositPhoton(points[i].xyz, facings[i].xyz, directions[i].xyz, fluxes[i].xyz, hitPoints, states, kdNodes,
+    depositPhoton(points[i].xyz, facings[i].xyz, directions[i].xyz, fluxes[i].xyz, hitPoints, states, materials, kdNodes,
                   kdMaxRadius2, kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
 }
