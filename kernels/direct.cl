@@ -53,6 +53,14 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             if (cosine <= 0.0f) continue;
             float tLight = intersectSphere(light->position.xyz, radius, origin, direction, 0.0f, NO_HIT);
             if (tLight == NO_HIT) tLight = distance - radius; /* grazing the rim in float */
+            /* An emitting sphere shape is in the BVH: the shadow ray stops short of it by the
+             * spawn offset of the point it aims at, so it does not shadow its own light. */
+            if (light->isShape) {
+                float3 target = origin + direction * tLight;
+                float3 outward = normalize(target - light->position.xyz);
+                tLight -= sphereSpawnOffset(light->position.xyz, radius, target, outward);
+                if (tLight <= 0.0f) continue;
+            }
             if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
                 continue;
             irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * oneMinusCosMax * hitPointResponse(hitPoints + i, materials, direction));

@@ -25,7 +25,7 @@ typedef struct {
 
 /* What an eye ray meets: the distance (NO_HIT: nothing), the primitive (-1 for a sphere
  * light, which eye rays see but which blocks nothing else), and the radiance it sees emitted
- * there: a sphere light, or the front of an emitting quad (edge1 x edge2 faces it). Shadow
+ * there: a sphere light, or the front of an emitting shape (the side its normal faces). Shadow
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
 inline float traceEyeRay(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Light* lights,
@@ -35,7 +35,7 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
 #ifdef HAS_SPHERE_LIGHTS
     int lightHit = -1;
     for (int i = 0; i < lightCount; ++i) {
-        if (lights[i].type != LIGHT_SPHERE) continue;
+        if (lights[i].type != LIGHT_SPHERE || lights[i].isShape) continue; /* shapes are met in the BVH */
         float tLight = intersectSphere(lights[i].position.xyz, lights[i].position.w, origin, direction, 0.0f, t);
         if (tLight < t) {
             t = tLight;
@@ -48,10 +48,10 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
         return t;
     }
 #endif
-#ifdef HAS_QUAD_LIGHTS
+#ifdef HAS_EMITTING_SHAPES
     if (t != NO_HIT) {
         __global const Primitive* primitive = primitives + *primitiveIndex;
-        if (primitive->emitter > 0 && dot(direction, cross(primitive->edge1.xyz, primitive->edge2.xyz)) < 0.0f)
+        if (primitive->emitter > 0 && emitsToward(primitive, origin, direction, t))
             *emitted = lights[primitive->emitter - 1].radiance.xyz;
     }
 #endif
@@ -163,7 +163,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         int split = next.otherWeight.x > 0.0f || next.otherWeight.y > 0.0f || next.otherWeight.z > 0.0f;
 #ifdef EYE_STOCHASTIC
         /* One branch, chosen with its probability: the weight keeps its size. */
-#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_QUAD_LIGHTS)
+#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES)
         /* The other branch's first segment, for its emission only (see EyeRay.emissionScale). */
         if (split) {
             int unusedPrimitive;

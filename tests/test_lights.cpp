@@ -1,7 +1,8 @@
-// Emitting shapes (quad area lights): the loader, and renders against irradiance integrated on
+// Emitting shapes (quad and sphere area lights): the loader, and renders against irradiance integrated on
 // the host in double, by shadow rays and by photons alone, and the emitter as eye rays see it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -81,9 +82,9 @@ TEST(QuadLights, LoaderMakesALightOfTheEmittingQuad) {
         return std::string();
     };
     json base = quadLightScene("rays", "fixed");
-    json sphere = base;
-    sphere["shapes"][1] = json::parse(R"({"type": "sphere", "center": [0, 1, 0], "radius": 0.1, "emission": [1, 1, 1]})");
-    EXPECT_NE(errorOf(sphere).find("shapes[1].emission: expected a quad"), std::string::npos) << errorOf(sphere);
+    json mesh = base;
+    mesh["shapes"][1] = json::parse(R"({"type": "mesh", "file": "x.obj", "emission": [1, 1, 1]})");
+    EXPECT_NE(errorOf(mesh).find("shapes[1].emission: expected a sphere or a quad"), std::string::npos) << errorOf(mesh);
     json negative = base;
     negative["shapes"][1]["emission"] = {1, -1, 1};
     EXPECT_NE(errorOf(negative).find("shapes[1].emission: expected 3 components in [0, "), std::string::npos) << errorOf(negative);
@@ -188,4 +189,117 @@ TEST(QuadLights, CornellBoxRendersWithItsCeilingLight) {
     EXPECT_GT(green, 0.0);
     const float* lightPixel = image.pixel(32, 9); // the light, seen from below (rows 8-10, columns 27-37)
     EXPECT_GT(lightPixel[0], 1.0f);
+}
+
+namespace {
+
+// A floor (albedo 0.5) under an emitting sphere (radiance 10, radius 0.3, centre 1 m up), with a
+// point light 3 m up whose light the sphere blocks: the camera, 0.6 m up, looks down between
+// them (fov 100 degrees: the sphere's shadow, 0.455 m across, and light around it).
+json sphereShapeScene(const std::string& direct, const std::string& eye) {
+    json scene = json::parse(R"({
+      "camera": {"eye": [0, 0.6, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 100, "width": 32, "height": 32},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+      "shapes": [{"type": "quad", "corner": [-5, 0, -5], "edge1": [0, 0, 10], "edge2": [10, 0, 0], "material": "floor"},
+                 {"type": "sphere", "center": [0, 1, 0], "radius": 0.3, "emission": [10, 10, 10]}],
+      "lights": [{"type": "point", "position": [0, 3, 0], "intensity": [2, 2, 2]}]})");
+    scene["render"] = {{"photons", 2000000}, {"initial_radius", 0.03}, {"direct", direct}, {"eye", eye}};
+    return scene;
+}
+
+// E at floor point (x, 0, z): the sphere's pi L (r / d)^2 cos(beta) (exact for a sphere above
+// the horizon), plus the point light's I cos / d^2 where the segment to it misses the sphere.
+// *nearShadowEdge: the segment passes within 2 cm of the sphere's silhouette.
+double sphereShapeIrradiance(double x, double z, bool* nearShadowEdge, bool* shadowed = nullptr) {
+    double d2 = x * x + 1 + z * z;
+    double sphere = M_PI * 10 * (0.09 / d2) * (1 / std::sqrt(d2));
+    // Closest approach of the segment from (x, 0, z) to (0, 3, 0) to the centre (0, 1, 0).
+    double dx = -x, dy = 3, dz = -z, length2 = dx * dx + dy * dy + dz * dz;
+    double t = std::clamp((x * x + dy + z * z) / length2, 0.0, 1.0); // (centre - point) . (light - point)
+    double cx = x + t * dx, cy = t * dy - 1, cz = z + t * dz;
+    double miss = std::sqrt(cx * cx + cy * cy + cz * cz);
+    *nearShadowEdge = std::fabs(miss - 0.3) < 0.02;
+    if (shadowed) *shadowed = miss <= 0.3;
+    double light = miss > 0.3 ? 2 * (3 / std::sqrt(length2)) / length2 : 0;
+    return sphere + light;
+}
+
+void sphereFloorPoint(const Scene& scene, int x, int y, double* px, double* pz) {
+    double t = std::tan(scene.camera.fovY * M_PI / 360);
+    *px = 0.6 * t * (2 * (x + 0.5) / scene.camera.width - 1);
+    *pz = -0.6 * t * (1 - 2 * (y + 0.5) / scene.camera.height);
+}
+
+} // namespace
+
+TEST(SphereShapeLights, LoaderMakesABlockingLightOfTheEmittingSphere) {
+    Scene scene = parseScene(sphereShapeScene("rays", "fixed").dump(), "sphere-shape.json");
+    ASSERT_EQ(scene.lights.size(), 2u);
+    const Light* sphere = scene.lights[0].type == LIGHT_SPHERE ? &scene.lights[0] : &scene.lights[1];
+    EXPECT_EQ(sphere->isShape, 1);
+    EXPECT_FLOAT_EQ(sphere->radiance.y, 10.0f);
+    EXPECT_NEAR(sphere->power.y, M_PI * 10 * 4 * M_PI * 0.09, 1e-3); // pi L A
+    EXPECT_TRUE(scene.hasEmittingShape());
+}
+
+// Shadow rays, fixed eye pass: every pixel against the closed form, but for those whose floor
+// point sees the point light within 2 cm of the sphere's silhouette. Some pixels are in the
+// sphere's shadow (the point light's rays stop at it), the rest not.
+TEST(SphereShapeLights, ShadowRaysSeeTheSphereAndItsShadow) {
+    Scene scene = parseScene(sphereShapeScene("rays", "fixed").dump(), "sphere-shape.json");
+    Renderer renderer(scene, scene.render, context());
+    Image image = renderScene(renderer);
+    double worst = 0;
+    int shadowed = 0, lit = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            double px, pz;
+            bool edge, inShadow;
+            sphereFloorPoint(scene, x, y, &px, &pz);
+            double expected = 0.5 / M_PI * sphereShapeIrradiance(px, pz, &edge, &inShadow);
+            if (edge) continue;
+            (inShadow ? shadowed : lit) += 1;
+            double off = std::fabs(image.pixel(x, y)[1] / expected - 1);
+            worst = std::max(worst, off);
+        }
+    std::printf("sphere shape: %d pixels in its shadow, %d lit by the point light; worst ratio %.4f off\n", shadowed, lit, worst);
+    EXPECT_GT(shadowed, 50);
+    EXPECT_GT(lit, 300);
+    EXPECT_LT(worst, 0.08); // measured 0.045: the cone samples' noise, a few per pixel
+}
+
+// Photons only: what leaves the sphere's surface and what the point light sends past it.
+TEST(SphereShapeLights, PhotonsLeaveTheSphereAndAreBlockedByIt) {
+    Scene scene = parseScene(sphereShapeScene("photons", "stochastic").dump(), "sphere-shape.json");
+    Renderer renderer(scene, scene.render, context());
+    Image image = renderScene(renderer);
+    double sum = 0, expectedSum = 0, shadowSum = 0, shadowExpected = 0;
+    for (int y = 2; y < 30; ++y)
+        for (int x = 2; x < 30; ++x) {
+            double px, pz;
+            bool edge;
+            sphereFloorPoint(scene, x, y, &px, &pz);
+            double expected = 0.5 / M_PI * sphereShapeIrradiance(px, pz, &edge);
+            sum += image.pixel(x, y)[1];
+            expectedSum += expected;
+            if (px * px + pz * pz < 0.15 * 0.15) {
+                shadowSum += image.pixel(x, y)[1];
+                shadowExpected += expected;
+            }
+        }
+    std::printf("photons: ratio of sums %.4f, in the shadow's centre %.4f\n", sum / expectedSum, shadowSum / shadowExpected);
+    // Measured 1.0005 and 1.030; a sphere that let the point light through: about 1.08 in the
+    // shadow's centre.
+    EXPECT_NEAR(sum / expectedSum, 1.0, 0.03);
+    EXPECT_NEAR(shadowSum / shadowExpected, 1.0, 0.05);
+}
+
+// Eye rays see the sphere's radiance from outside, where its pure-emitter material is black.
+TEST(SphereShapeLights, EyeRaysSeeTheEmittedRadiance) {
+    json scene = sphereShapeScene("rays", "fixed");
+    scene["camera"] = json::parse(R"({"eye": [0, 1, 3], "look_at": [0, 1, 0], "fov_y": 8, "width": 8, "height": 8})");
+    Scene parsed = parseScene(scene.dump(), "sphere-shape.json");
+    Renderer renderer(parsed, parsed.render, context());
+    Image image = renderScene(renderer);
+    for (int i = 0; i < 64; ++i) EXPECT_FLOAT_EQ(image.rgb[3 * size_t(i) + 1], 10.0f) << "pixel " << i;
 }

@@ -555,7 +555,8 @@ TEST(RandomScenes, NeverNanInfNegativeOrCrash) {
 }
 
 // The materials, lights and camera of the stochastic eye pass at random values: rough
-// conductors of every roughness (HitPoints at 0.2 and above, sampled through below), an
+// conductors of every roughness (HitPoints at 0.2 and above, sampled through below), with and
+// without a metal's Fresnel term, smooth and rough glass of every roughness, an
 // emitting quad facing anywhere, every pixel filter, thin lenses focused anywhere, and both
 // eye passes. Every scene holds all of them, so the kernels come in few variants.
 TEST(RandomScenes, GlossyEmittersAndLensesNeverNanInfOrNegative) {
@@ -570,9 +571,13 @@ TEST(RandomScenes, GlossyEmittersAndLensesNeverNanInfOrNegative) {
         scene["camera"] = {{"eye", vec(-4, 4)}, {"look_at", vec(-1, 1)}, {"fov_y", 20 + 100 * u(rng)}, {"width", 24}, {"height", 16},
                            {"filter", filters[n % 3]}, {"aperture_radius", u(rng) < 0.5 ? 0.0 : 0.3 * u(rng)},
                            {"focus_distance", 0.1 + 8 * u(rng)}};
+        const char* metals[] = {"Au", "Ag", "Cu", "Al"};
+        json rough = {{"type", "conductor"}, {"reflectance", vec(0, 1)}, {"roughness", u(rng)}};
+        if (u(rng) < 0.5) rough["metal"] = metals[n % 4];
         scene["materials"] = {{"diffuse", {{"type", "diffuse"}, {"albedo", vec(0, 1)}}},
-                              {"rough", {{"type", "conductor"}, {"reflectance", vec(0, 1)}, {"roughness", u(rng)}}},
-                              {"glass", {{"type", "glass"}, {"ior", 1 + 2 * u(rng)}, {"tint", vec(0, 1)}}}};
+                              {"rough", rough},
+                              {"glass", {{"type", "glass"}, {"ior", 1 + 2 * u(rng)}, {"tint", vec(0, 1)},
+                                         {"roughness", u(rng) < 0.3 ? 0.0 : u(rng)}}}};
         json shapes = json::array();
         shapes.push_back({{"type", "quad"}, {"corner", {-5, -1, -5}}, {"edge1", {0, 0, 10}}, {"edge2", {10, 0, 0}}, {"material", "diffuse"}});
         shapes.push_back({{"type", "sphere"}, {"center", vec(-2, 2)}, {"radius", 0.05 + u(rng)}, {"material", "rough"}});

@@ -31,6 +31,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
+    add(scene.hasEmittingShape(), "HAS_EMITTING_SHAPES", "a shape emits light (eye rays see it where they meet it)");
     EmissionGuide guide = guideEmission(scene, settings.skips, settings.causticBoost);
     add(guide.causticLights > 0, "HAS_EMISSION_CONES", "caustic guiding: point lights aim a share of their photons at mirrors and glass");
     add(guide.guidesBounces(), "HAS_BOUNCE_GUIDING", "caustic guiding: diffuse bounces aim a share of photons at mirrors and glass");

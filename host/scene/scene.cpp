@@ -40,6 +40,10 @@ int Scene::triangleCount() const {
                               [](const Primitive& p) { return p.type == PRIMITIVE_TRIANGLE; });
 }
 
+bool Scene::hasEmittingShape() const {
+    return std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.isShape != 0; });
+}
+
 bool Scene::hasAreaLight() const { return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD); }
 
 bool Scene::canInterreflect() const {

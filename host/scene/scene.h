@@ -106,6 +106,7 @@ struct Scene {
     bool hasMaterial(int type) const;
     bool hasLight(int type) const;
     bool hasAreaLight() const; // lights whose direct light needs several shadow samples
+    bool hasEmittingShape() const; // a sphere or quad of the scene that emits (Light::isShape)
     int triangleCount() const;
     // True if light leaving any surface can reach another: false only for specular-free
     // scenes whose surfaces all lie in one plane, or that are one sphere lit from outside

@@ -437,23 +437,32 @@ int blackMaterial(Scene& scene) {
     return int(scene.materials.size()) - 1;
 }
 
-// "emission": radiance in W/(m^2 sr) from the side edge1 x edge2 faces, as Mitsuba's area
-// emitter; a Lambertian emitter of area A sends P = pi L A. An emission of 0 adds no light.
-void addQuadLight(const Field& emission, Scene& scene, Primitive& quad) {
-    glm::dvec3 e1(quad.edge1.x, quad.edge1.y, quad.edge1.z), e2(quad.edge2.x, quad.edge2.y, quad.edge2.z);
-    double area = glm::length(glm::cross(e1, e2));
+// "emission": radiance in W/(m^2 sr) from the side the shape's normal faces (edge1 x edge2 for
+// a quad, outward for a sphere), as Mitsuba's area emitter; a Lambertian emitter of area A
+// sends P = pi L A. An emission of 0 adds no light. The light is the shape itself (isShape):
+// it blocks what meets it, and eye rays see it through the BVH.
+void addShapeLight(const Field& emission, Scene& scene, Primitive& shape) {
+    double area;
+    Light light{};
+    light.position = shape.a;
+    if (shape.type == PRIMITIVE_SPHERE) {
+        light.type = LIGHT_SPHERE;
+        area = 4 * M_PI * double(shape.a.w) * shape.a.w;
+    } else {
+        glm::dvec3 e1(shape.edge1.x, shape.edge1.y, shape.edge1.z), e2(shape.edge2.x, shape.edge2.y, shape.edge2.z);
+        area = glm::length(glm::cross(e1, e2));
+        light.type = LIGHT_QUAD;
+        light.edge1 = shape.edge1;
+        light.edge2 = shape.edge2;
+    }
     // Radiance and power both within float's safe range, as for sphere lights.
     glm::vec3 radiance = emission.color(std::min(kMaxPower, kMaxPower / (M_PI * area)));
     if (radiance.x + radiance.y + radiance.z <= 0) return;
-    Light light{};
-    light.type = LIGHT_QUAD;
-    light.position = quad.a;
-    light.edge1 = quad.edge1;
-    light.edge2 = quad.edge2;
+    light.isShape = 1;
     light.radiance = toFloat4(radiance);
     light.power = toFloat4(glm::vec3(glm::dvec3(radiance) * (M_PI * area)));
     scene.lights.push_back(light);
-    quad.emitter = int(scene.lights.size()); // 1 + its index
+    shape.emitter = int(scene.lights.size()); // 1 + its index
 }
 
 void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials) {
@@ -473,14 +482,15 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
         } else {
             p.material = blackMaterial(scene);
         }
-        if (s.has("emission") && type != "quad") s["emission"].fail("a quad (only quads emit so far)");
+        if (s.has("emission") && type == "mesh") s["emission"].fail("a sphere or a quad (meshes do not emit yet)");
         if (type == "sphere") {
-            s.requireObject({"type", "center", "radius", "material"});
+            s.requireObject({"type", "center", "radius", "material", "emission"});
             if (!s.has("center")) s.failMissing("center", "an array of 3 numbers");
             if (!s.has("radius")) s.failMissing("radius", "a number > 0");
             p.type = PRIMITIVE_SPHERE;
             glm::vec3 centre = s["center"].point();
             p.a = toFloat4(centre, float(s["radius"].length(centre)));
+            if (s.has("emission")) addShapeLight(s["emission"], scene, p);
             scene.primitives.push_back(p);
         } else if (type == "quad") {
             s.requireObject({"type", "corner", "edge1", "edge2", "material", "emission"});
@@ -495,7 +505,7 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
             p.a = toFloat4(corner);
             p.edge1 = toFloat4(e1);
             p.edge2 = toFloat4(e2);
-            if (s.has("emission")) addQuadLight(s["emission"], scene, p);
+            if (s.has("emission")) addShapeLight(s["emission"], scene, p);
             scene.primitives.push_back(p);
         } else if (type == "mesh") {
             s.requireObject({"type", "file", "material", "translate", "scale"});

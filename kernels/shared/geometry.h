@@ -126,6 +126,13 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
     return hit;
 }
 
+/* Whether a ray that meets the primitive at t arrives on the side its normal faces, the side
+ * an emitting shape emits from: edge1 x edge2 for a quad or triangle, outward for a sphere. */
+INLINE int emitsToward(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
+    if (primitive->type == PRIMITIVE_SPHERE) return dot(direction, origin + direction * t - XYZ(primitive->a)) < 0.0f;
+    return dot(direction, cross(XYZ(primitive->edge1), XYZ(primitive->edge2))) < 0.0f;
+}
+
 /* Slab test; returns the entry distance or NO_HIT. Infinite inverse components from axis
  * aligned rays are handled by IEEE arithmetic. */
 INLINE float intersectBox(const GLOBAL float* lo, const GLOBAL float* hi, float3 origin,

@@ -21,7 +21,7 @@ typedef enum {
 } MaterialType;
 
 #define LIGHT_POINT 0
-#define LIGHT_SPHERE 1
+#define LIGHT_SPHERE 1 /* a sphere light (lights[]), or an emitting sphere shape (isShape) */
 #define LIGHT_QUAD 2 /* an emitting quad shape: area light on the side edge1 x edge2 faces */
 
 typedef struct {
@@ -30,7 +30,7 @@ typedef struct {
     float4 edge2;
     int type;
     int material;
-    int emitter; /* 0: emits nothing; else 1 + the index of its light (LIGHT_QUAD) */
+    int emitter; /* 0: emits nothing; else 1 + the index of its light (an emitting shape) */
     int unused1;
 } Primitive;
 
@@ -75,7 +75,10 @@ typedef struct {
     /* Where the light sees the whole scene in a cone smaller than its guided half-spaces: the
      * index of that cone (uniform in it replaces the uniform strategy), else -1. */
     int sceneCone;
-    int unused0;
+    /* 1: the light is a shape of the scene (an emitting sphere or quad: in the BVH, so it
+     * blocks photons and shadow rays and eye rays meet it there); 0: a light of its own (a
+     * point light, or a sphere light that blocks nothing). */
+    int isShape;
 } Light;
 
 /* A cone of directions from a point light around the bounding sphere of a specular shape,
