@@ -46,6 +46,9 @@ add_library(ppmcl_scene STATIC
   host/scene/emission_guide.cpp
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
+  host/scene/shape_loader.cpp
+  host/scene/light_loader.cpp
+  host/scene/transform.cpp
   host/scene/mesh_loader.cpp
   host/scene/settings_table.cpp
   host/cli/units.cpp)

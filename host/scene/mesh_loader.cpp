@@ -1,4 +1,4 @@
-// OBJ meshes through tinyobjloader: triangulated, scaled, translated, flat-shaded.
+// OBJ meshes through tinyobjloader: triangulated, placed by one affine matrix, flat-shaded.
 #include <tiny_obj_loader.h>
 
 #include <charconv>
@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "scene/scene_loader.h"
+#include "scene/transform.h"
 
 namespace ppmcl {
 namespace {
@@ -73,7 +74,7 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
 } // namespace
 
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
-              glm::vec3 scale, glm::vec3 translate) {
+              const glm::dmat4& toWorld) {
     auto fail = [&](const std::string& why) {
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
     };
@@ -95,9 +96,10 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
                 // In size_t: 3 * index overflows int for indices past 715 million (found by the fuzzer).
                 size_t first = 3 * size_t(index);
                 if (index < 0 || first + 2 >= positions.size()) fail("a face refers to a missing vertex");
-                v[k] = glm::vec3(positions[first], positions[first + 1], positions[first + 2]) * scale + translate;
+                glm::dvec3 position(positions[first], positions[first + 1], positions[first + 2]);
+                v[k] = scene_file::roundToFloat(scene_file::transformPoint(toWorld, position));
                 if (!(std::fmax(std::fabs(v[k].x), std::fmax(std::fabs(v[k].y), std::fabs(v[k].z))) <= kMaxCoordinate))
-                    fail("a vertex lies beyond +-1e15 after scale and translate (squared distances would overflow float)");
+                    fail("a vertex lies beyond +-1e15 after scale, translate and transform (squared distances would overflow float)");
             }
             glm::vec3 e1 = v[1] - v[0], e2 = v[2] - v[0];
             // Zero-area triangles can never be hit and have no normal: leave them out.

@@ -10,23 +10,14 @@
 #include <set>
 #include <sstream>
 
+#include "scene/scene_fields.h"
 #include "scene/settings_table.h"
 
-namespace ppmcl {
+namespace ppmcl::scene_file {
 namespace {
 
-using nlohmann::json;
-
-// The range float rendering supports: squared distances of kMaxCoordinate stay finite, and a
-// length must span 2^7 float steps of the coordinates where it sits.
 constexpr double kMinPixelAngle = 0x1p-20, kMaxLightDistanceOverSize = 1e12;
-constexpr double kMinLength = 1e-18, kMinRelativeLength = 0x1p-16;
-// Powers, intensities and radiances stay below float's largest value with a margin (the
-// renderer rescales them to the brightest light, so no photon sum comes near it).
-constexpr double kMaxPower = 1e37;
 constexpr double kMaxApertureOverFocus = 1e15;
-
-float maxMagnitude(glm::vec3 v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
 
 std::string beyondRange(const char* what) {
     std::ostringstream text;
@@ -132,164 +123,142 @@ private:
 };
 
 // A JSON object together with where it sits, so every error can name file and field.
-class Field {
-public:
-    Field(const json& value, std::string path, const std::string& file)
-        : value_(value), path_(std::move(path)), file_(file) {}
+} // namespace
 
-    [[noreturn]] void fail(const std::string& expected) const {
-        throw SceneError(file_ + ": " + (path_.empty() ? "(top level)" : path_) + ": expected " +
-                         expected + ", got " + describe(value_));
-    }
-    [[noreturn]] void failMissing(const char* key, const std::string& expected) const {
-        throw SceneError(file_ + ": " + child(key) + ": missing; expected " + expected);
-    }
+float maxMagnitude(glm::vec3 v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
 
-    const json& value() const { return value_; }
-    const std::string& path() const { return path_; }
-    bool has(const char* key) const { return value_.contains(key); }
+void Field::fail(const std::string& expected) const {
+    throw SceneError(file_ + ": " + (path_.empty() ? "(top level)" : path_) + ": expected " + expected + ", got " +
+                     describe(value_));
+}
+void Field::failMissing(const char* key, const std::string& expected) const {
+    throw SceneError(file_ + ": " + child(key) + ": missing; expected " + expected);
+}
 
-    Field operator[](const char* key) const { return Field(value_.at(key), child(key), file_); }
-    Field at(size_t index) const {
-        return Field(value_.at(index), path_ + "[" + std::to_string(index) + "]", file_);
-    }
-
-    const Field& requireObject(const std::vector<const char*>& allowed) const {
-        if (!value_.is_object()) fail("an object");
-        for (auto it = value_.begin(); it != value_.end(); ++it) {
-            bool known = false;
-            for (const char* key : allowed) known |= it.key() == key;
-            if (!known) {
-                std::string list;
-                for (const char* key : allowed) list += std::string(list.empty() ? "" : ", ") + key;
-                // A key is quoted as a value is (escaped, cut short) when it is long or holds control characters.
-                const std::string& key = it.key();
-                bool plain = key.size() <= kQuoteLength &&
-                             std::all_of(key.begin(), key.end(), [](char c) { return (unsigned char)c >= 0x20 && c != 0x7f; });
-                throw SceneError(file_ + ": " + child(plain ? key.c_str() : describe(json(key)).c_str()) +
-                                 ": unknown field; expected one of " + list);
-            }
+const Field& Field::requireObject(const std::vector<const char*>& allowed) const {
+    if (!value_.is_object()) fail("an object");
+    for (auto it = value_.begin(); it != value_.end(); ++it) {
+        bool known = false;
+        for (const char* key : allowed) known |= it.key() == key;
+        if (!known) {
+            std::string list;
+            for (const char* key : allowed) list += std::string(list.empty() ? "" : ", ") + key;
+            // A key is quoted as a value is (escaped, cut short) when it is long or holds control characters.
+            const std::string& key = it.key();
+            bool plain = key.size() <= kQuoteLength &&
+                         std::all_of(key.begin(), key.end(), [](char c) { return (unsigned char)c >= 0x20 && c != 0x7f; });
+            throw SceneError(file_ + ": " + child(plain ? key.c_str() : describe(json(key)).c_str()) +
+                             ": unknown field; expected one of " + list);
         }
-        return *this;
     }
+    return *this;
+}
 
-    double number(double lo, double hi, bool openLo, bool openHi) const {
-        if (!value_.is_number()) fail("a number");
-        double x = value_.get<double>();
-        if (!std::isfinite(x)) fail("a finite number");
-        bool below = openLo ? x <= lo : x < lo;
-        bool above = openHi ? x >= hi : x > hi;
-        if (below || above) {
+double Field::number(double lo, double hi, bool openLo, bool openHi) const {
+    if (!value_.is_number()) fail("a number");
+    double x = value_.get<double>();
+    if (!std::isfinite(x)) fail("a finite number");
+    bool below = openLo ? x <= lo : x < lo;
+    bool above = openHi ? x >= hi : x > hi;
+    if (below || above) {
+        std::ostringstream range;
+        range << "a number in " << (openLo ? "(" : "[") << lo << ", " << hi << (openHi ? ")" : "]");
+        fail(range.str());
+    }
+    return x;
+}
+double Field::positive() const {
+    if (!value_.is_number()) fail("a number > 0");
+    double x = value_.get<double>();
+    if (!std::isfinite(x) || x <= 0) fail("a finite number > 0");
+    return x;
+}
+uint64_t Field::count(uint64_t lo, uint64_t hi) const {
+    auto n = wholeNumber();
+    if (!n || *n < lo || *n > hi) fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return *n;
+}
+SettingValue Field::setting(const Setting& s) const {
+    std::optional<SettingValue> v;
+    if (value_.is_string()) {
+        v = checkWord(s, value_.get<std::string>());
+    } else if (s.type == SettingType::Count) {
+        if (auto n = wholeNumber()) v = checkCount(s, *n);
+    } else if (value_.is_number() && s.type != SettingType::Choice) {
+        v = checkNumber(s, value_.get<double>());
+    }
+    if (!v) fail(expectedValue(s, true));
+    return *v;
+}
+// Each component converted from what the parser stored, straight to the vector's precision.
+template <class Vector> Vector Field::numbers3() const {
+    if (!value_.is_array() || value_.size() != 3) fail("an array of 3 numbers");
+    Vector v;
+    for (int i = 0; i < 3; ++i) {
+        if (!value_[i].is_number() || !std::isfinite(value_[i].get<double>()))
+            fail("an array of 3 finite numbers");
+        v[i] = value_[i].get<typename Vector::value_type>();
+    }
+    return v;
+}
+glm::vec3 Field::vec3() const { return numbers3<glm::vec3>(); }
+glm::dvec3 Field::dvec3() const { return numbers3<glm::dvec3>(); }
+glm::vec3 Field::requirePoint(glm::vec3 v) const {
+    if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("coordinates"));
+    return v;
+}
+glm::vec3 Field::requireVector(glm::vec3 v) const {
+    if (v == glm::vec3(0)) fail("a non-zero vector");
+    if (maxMagnitude(v) > 2 * kMaxCoordinate) fail("components within +-2e15 (beyond it, squared lengths overflow float)");
+    return v;
+}
+double Field::requireLength(double x, glm::vec3 anchor) const {
+    if (x > kMaxCoordinate) fail(beyondRange("a length"));
+    requireRepresentable(x, anchor);
+    return x;
+}
+void Field::requireRepresentable(double x, glm::vec3 anchor) const {
+    double least = std::max(kMinLength, kMinRelativeLength * maxMagnitude(anchor));
+    if (x < least) {
+        std::ostringstream why;
+        why << "a length of at least " << least << " here (float positions near " << maxMagnitude(anchor)
+            << " are " << maxMagnitude(anchor) * 0x1p-23 << " apart; use a point light for a tiny emitter)";
+        fail(why.str());
+    }
+}
+glm::vec3 Field::color(double hi) const {
+    glm::vec3 c = vec3();
+    for (int i = 0; i < 3; ++i)
+        // In double, as given: a bound of 1e37 / (4 pi) must admit the value that gives 1e37.
+        if (value_[i].get<double>() < 0 || value_[i].get<double>() > hi * (1 + 1e-15)) {
             std::ostringstream range;
-            range << "a number in " << (openLo ? "(" : "[") << lo << ", " << hi << (openHi ? ")" : "]");
+            range << "3 components in [0, " << hi << "]";
             fail(range.str());
         }
-        return x;
-    }
-    double positive() const {
-        if (!value_.is_number()) fail("a number > 0");
-        double x = value_.get<double>();
-        if (!std::isfinite(x) || x <= 0) fail("a finite number > 0");
-        return x;
-    }
-    uint64_t count(uint64_t lo, uint64_t hi) const {
-        auto n = wholeNumber();
-        if (!n || *n < lo || *n > hi) fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-        return *n;
-    }
-    SettingValue setting(const Setting& s) const {
-        std::optional<SettingValue> v;
-        if (value_.is_string()) {
-            v = checkWord(s, value_.get<std::string>());
-        } else if (s.type == SettingType::Count) {
-            if (auto n = wholeNumber()) v = checkCount(s, *n);
-        } else if (value_.is_number() && s.type != SettingType::Choice) {
-            v = checkNumber(s, value_.get<double>());
-        }
-        if (!v) fail(expectedValue(s, true));
-        return *v;
-    }
-    glm::vec3 vec3() const {
-        if (!value_.is_array() || value_.size() != 3) fail("an array of 3 numbers");
-        glm::vec3 v;
-        for (int i = 0; i < 3; ++i) {
-            if (!value_[i].is_number() || !std::isfinite(value_[i].get<double>()))
-                fail("an array of 3 finite numbers");
-            v[i] = value_[i].get<float>();
-        }
-        return v;
-    }
-    // A position: beyond kMaxCoordinate, squared distances overflow float.
-    glm::vec3 point() const {
-        glm::vec3 v = vec3();
-        if (maxMagnitude(v) > kMaxCoordinate) fail(beyondRange("coordinates"));
-        return v;
-    }
-    // A direction or edge: non-zero, and short enough for its square to stay finite (an edge
-    // may span the whole range, from -1e15 to 1e15).
-    glm::vec3 vector() const {
-        glm::vec3 v = vec3();
-        if (v == glm::vec3(0)) fail("a non-zero vector");
-        if (maxMagnitude(v) > 2 * kMaxCoordinate) fail("components within +-2e15 (beyond it, squared lengths overflow float)");
-        return v;
-    }
-    // A length at `anchor`: float can represent it there only if it spans many float steps
-    // of the anchor's coordinates (a 1e-19 sphere at 1 m is a point, and its area underflows).
-    double length(glm::vec3 anchor) const {
-        double x = positive();
-        if (x > kMaxCoordinate) fail(beyondRange("a length"));
-        requireRepresentable(x, anchor);
-        return x;
-    }
-    void requireRepresentable(double x, glm::vec3 anchor) const {
-        double least = std::max(kMinLength, kMinRelativeLength * maxMagnitude(anchor));
-        if (x < least) {
-            std::ostringstream why;
-            why << "a length of at least " << least << " here (float positions near " << maxMagnitude(anchor)
-                << " are " << maxMagnitude(anchor) * 0x1p-23 << " apart; use a point light for a tiny emitter)";
-            fail(why.str());
-        }
-    }
-    glm::vec3 color(double hi) const { // each component in [0, hi]
-        glm::vec3 c = vec3();
-        for (int i = 0; i < 3; ++i)
-            // In double, as given: a bound of 1e37 / (4 pi) must admit the value that gives 1e37.
-            if (value_[i].get<double>() < 0 || value_[i].get<double>() > hi * (1 + 1e-15)) {
-                std::ostringstream range;
-                range << "3 components in [0, " << hi << "]";
-                fail(range.str());
-            }
-        return c;
-    }
-    std::string string() const {
-        if (!value_.is_string()) fail("a string");
-        return value_.get<std::string>();
-    }
+    return c;
+}
+std::string Field::string() const {
+    if (!value_.is_string()) fail("a string");
+    return value_.get<std::string>();
+}
+// Exact for every integer the parser stored as one; a float only if whole and below 2^64,
+// so 18446744073709551616 is refused rather than wrapped to 0.
+std::optional<uint64_t> Field::wholeNumber() const {
+    if (value_.is_number_unsigned()) return value_.get<uint64_t>();
+    if (value_.is_number_integer()) return std::nullopt; // negative: nlohmann stores the others unsigned
+    if (!value_.is_number_float()) return std::nullopt;
+    double x = value_.get<double>();
+    if (!(x >= 0 && x < 18446744073709551616.0) || std::floor(x) != x) return std::nullopt;
+    return uint64_t(x);
+}
 
-private:
-    // Exact for every integer the parser stored as one; a float only if whole and below 2^64,
-    // so 18446744073709551616 is refused rather than wrapped to 0.
-    std::optional<uint64_t> wholeNumber() const {
-        if (value_.is_number_unsigned()) return value_.get<uint64_t>();
-        if (value_.is_number_integer()) return std::nullopt; // negative: nlohmann stores the others unsigned
-        if (!value_.is_number_float()) return std::nullopt;
-        double x = value_.get<double>();
-        if (!(x >= 0 && x < 18446744073709551616.0) || std::floor(x) != x) return std::nullopt;
-        return uint64_t(x);
-    }
-    std::string child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
-    const json& value_;
-    std::string path_;
-    const std::string& file_;
-};
-
-float4 toFloat4(glm::vec3 v, float w = 0) { return float4{v.x, v.y, v.z, w}; }
+float4 toFloat4(glm::vec3 v, float w) { return float4{v.x, v.y, v.z, w}; }
 
 glm::dvec3 unit(glm::vec3 v) { return glm::normalize(glm::dvec3(v) / double(maxMagnitude(v))); }
 
-// sin of the angle between two non-zero vectors, in double from unit vectors, so that huge
-// or tiny components neither overflow nor underflow the cross product.
 double sineBetween(glm::vec3 a, glm::vec3 b) { return glm::length(glm::cross(unit(a), unit(b))); }
+
+namespace {
 
 // The pixel filter and the thin lens. Lengths stay within kMaxCoordinate like every other, and
 // the ray toward the plane of focus (cameraRay) adds lens offset / focus distance to a
@@ -386,152 +355,6 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
     }
 }
 
-// The material of shapes that only emit, added once.
-int blackMaterial(Scene& scene) {
-    const std::string name = "(emitter)"; // not a name a scene file can give: parentheses are not refused, but this one is ours
-    for (size_t i = 0; i < scene.materialNames.size(); ++i)
-        if (scene.materialNames[i] == name) return int(i);
-    Material black{};
-    black.type = MATERIAL_DIFFUSE;
-    scene.materials.push_back(black);
-    scene.materialNames.push_back(name);
-    return int(scene.materials.size()) - 1;
-}
-
-// "emission": radiance in W/(m^2 sr) from the side edge1 x edge2 faces, as Mitsuba's area
-// emitter; a Lambertian emitter of area A sends P = pi L A. An emission of 0 adds no light.
-void addQuadLight(const Field& emission, Scene& scene, Primitive& quad) {
-    glm::dvec3 e1(quad.edge1.x, quad.edge1.y, quad.edge1.z), e2(quad.edge2.x, quad.edge2.y, quad.edge2.z);
-    double area = glm::length(glm::cross(e1, e2));
-    // Radiance and power both within float's safe range, as for sphere lights.
-    glm::vec3 radiance = emission.color(std::min(kMaxPower, kMaxPower / (M_PI * area)));
-    if (radiance.x + radiance.y + radiance.z <= 0) return;
-    Light light{};
-    light.type = LIGHT_QUAD;
-    light.position = quad.a;
-    light.edge1 = quad.edge1;
-    light.edge2 = quad.edge2;
-    light.radiance = toFloat4(radiance);
-    light.power = toFloat4(glm::vec3(glm::dvec3(radiance) * (M_PI * area)));
-    scene.lights.push_back(light);
-    quad.emitter = int(scene.lights.size()); // 1 + its index
-}
-
-void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials) {
-    if (!shapes.value().is_array() || shapes.value().empty()) shapes.fail("a non-empty array of shapes");
-    for (size_t i = 0; i < shapes.value().size(); ++i) {
-        Field s = shapes.at(i);
-        if (!s.value().is_object()) s.fail("an object");
-        if (!s.has("type")) s.failMissing("type", "\"sphere\", \"quad\" or \"mesh\"");
-        std::string type = s["type"].string();
-        Primitive p{};
-        // An emitting shape needs no material: a pure emitter reflects nothing.
-        if (s.has("material") || !s.has("emission")) {
-            if (!s.has("material")) s.failMissing("material", "the name of a material (or an \"emission\", for a pure emitter)");
-            auto found = materials.find(s["material"].string());
-            if (found == materials.end()) s["material"].fail("the name of a material defined in \"materials\"");
-            p.material = found->second;
-        } else {
-            p.material = blackMaterial(scene);
-        }
-        if (s.has("emission") && type != "quad") s["emission"].fail("a quad (only quads emit so far)");
-        if (type == "sphere") {
-            s.requireObject({"type", "center", "radius", "material"});
-            if (!s.has("center")) s.failMissing("center", "an array of 3 numbers");
-            if (!s.has("radius")) s.failMissing("radius", "a number > 0");
-            p.type = PRIMITIVE_SPHERE;
-            glm::vec3 centre = s["center"].point();
-            p.a = toFloat4(centre, float(s["radius"].length(centre)));
-            scene.primitives.push_back(p);
-        } else if (type == "quad") {
-            s.requireObject({"type", "corner", "edge1", "edge2", "material", "emission"});
-            for (const char* key : {"corner", "edge1", "edge2"})
-                if (!s.has(key)) s.failMissing(key, "an array of 3 numbers");
-            glm::vec3 corner = s["corner"].point();
-            glm::vec3 e1 = s["edge1"].vector(), e2 = s["edge2"].vector();
-            s["edge1"].requireRepresentable(glm::length(glm::dvec3(e1)), corner);
-            s["edge2"].requireRepresentable(glm::length(glm::dvec3(e2)), corner);
-            if (sineBetween(e1, e2) < 1e-6) s["edge2"].fail("an edge not parallel to edge1 (the quad is degenerate)");
-            p.type = PRIMITIVE_QUAD;
-            p.a = toFloat4(corner);
-            p.edge1 = toFloat4(e1);
-            p.edge2 = toFloat4(e2);
-            if (s.has("emission")) addQuadLight(s["emission"], scene, p);
-            scene.primitives.push_back(p);
-        } else if (type == "mesh") {
-            s.requireObject({"type", "file", "material", "translate", "scale"});
-            if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
-            glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
-            glm::vec3 scale(1);
-            if (s.has("scale")) {
-                if (s["scale"].value().is_array()) {
-                    scale = s["scale"].vec3();
-                    if (!(scale.x > 0 && scale.y > 0 && scale.z > 0 && maxMagnitude(scale) <= kMaxCoordinate))
-                        s["scale"].fail("3 numbers in (0, 1e15]");
-                } else {
-                    scale = glm::vec3(float(s["scale"].number(0, kMaxCoordinate, true, false)));
-                }
-            }
-            std::filesystem::path file = s["file"].string();
-            if (file.empty()) s["file"].fail("the path of an OBJ file");
-            if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
-            loadMesh(scene, file.string(), s.path(), p.material, scale, translate);
-        } else {
-            s["type"].fail("\"sphere\", \"quad\" or \"mesh\"");
-        }
-    }
-}
-
-void parseLights(const Field& lights, Scene& scene) {
-    if (!lights.value().is_array()) lights.fail("an array of lights");
-    // Emitting shapes have added theirs already.
-    double totalPower = 0;
-    for (const Light& light : scene.lights) totalPower += light.power.x + light.power.y + light.power.z;
-    if (lights.value().empty() && totalPower <= 0) lights.fail("a non-empty array of lights, or a shape with an \"emission\"");
-    for (size_t i = 0; i < lights.value().size(); ++i) {
-        Field l = lights.at(i);
-        if (!l.value().is_object()) l.fail("an object");
-        if (!l.has("type")) l.failMissing("type", "\"point\" or \"sphere\"");
-        std::string type = l["type"].string();
-        Light light{};
-        if (type == "point") {
-            l.requireObject({"type", "position", "intensity"});
-            if (!l.has("position")) l.failMissing("position", "an array of 3 numbers");
-            if (!l.has("intensity")) l.failMissing("intensity", "3 components >= 0 (W/sr)");
-            glm::vec3 intensity = l["intensity"].color(kMaxPower / (4 * M_PI));
-            light.type = LIGHT_POINT;
-            light.position = toFloat4(l["position"].point());
-            light.power = toFloat4(intensity * float(4 * M_PI));
-            light.radiance = toFloat4(intensity);
-        } else if (type == "sphere") {
-            l.requireObject({"type", "center", "radius", "power"});
-            if (!l.has("center")) l.failMissing("center", "an array of 3 numbers");
-            if (!l.has("radius")) l.failMissing("radius", "a number > 0");
-            if (!l.has("power")) l.failMissing("power", "3 components >= 0 (W)");
-            glm::vec3 centre = l["center"].point();
-            float radius = float(l["radius"].length(centre));
-            glm::vec3 power = l["power"].color(kMaxPower);
-            light.type = LIGHT_SPHERE;
-            light.position = toFloat4(centre, radius);
-            light.power = toFloat4(power);
-            // A Lambertian emitter of area A and power P has radiance P / (pi A).
-            glm::dvec3 radiance = glm::dvec3(power) / (M_PI * 4 * M_PI * double(radius) * radius);
-            if (std::max({radiance.x, radiance.y, radiance.z}) > kMaxPower) {
-                std::ostringstream why;
-                why << "a larger radius: power / (4 pi^2 radius^2) = " << std::max({radiance.x, radiance.y, radiance.z})
-                    << " W/(m^2 sr) is beyond float's range (or use a point light)";
-                l["radius"].fail(why.str());
-            }
-            light.radiance = toFloat4(glm::vec3(radiance));
-        } else {
-            l["type"].fail("\"point\" or \"sphere\"");
-        }
-        totalPower += light.power.x + light.power.y + light.power.z;
-        scene.lights.push_back(light);
-    }
-    if (!(totalPower > 0)) lights.fail("at least one light (or emitting shape) with power > 0");
-}
-
 void parseRender(const Field& r, RenderSettings& s) {
     std::vector<const char*> keys;
     for (const Setting& setting : renderSettingsTable())
@@ -544,6 +367,11 @@ void parseRender(const Field& r, RenderSettings& s) {
 }
 
 } // namespace
+} // namespace ppmcl::scene_file
+
+namespace ppmcl {
+
+using namespace scene_file;
 
 Scene parseScene(const std::string& text, const std::string& path) {
     json document;

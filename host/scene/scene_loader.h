@@ -13,9 +13,9 @@ Scene parseScene(const std::string& text, const std::string& path);
 // The largest coordinate a scene may hold: squared distances of it stay finite in float.
 constexpr double kMaxCoordinate = 1e15;
 
-// Triangles of an OBJ mesh, scaled then translated, appended to scene.primitives.
-// Throws SceneError naming meshField and the mesh file.
+// Triangles of an OBJ mesh, each vertex mapped by toWorld (in double), appended to
+// scene.primitives. Throws SceneError naming meshField and the mesh file.
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField,
-              int material, glm::vec3 scale, glm::vec3 translate);
+              int material, const glm::dmat4& toWorld);
 
 } // namespace ppmcl

@@ -1,0 +1,152 @@
+// Shapes: spheres, quads (an emitting one adds its area light) and OBJ meshes, each placed by
+// an optional "transform".
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "scene/scene_fields.h"
+#include "scene/transform.h"
+
+namespace ppmcl::scene_file {
+namespace {
+
+// The material of shapes that only emit, added once.
+int blackMaterial(Scene& scene) {
+    const std::string name = "(emitter)"; // not a name a scene file can give: parentheses are not refused, but this one is ours
+    for (size_t i = 0; i < scene.materialNames.size(); ++i)
+        if (scene.materialNames[i] == name) return int(i);
+    Material black{};
+    black.type = MATERIAL_DIFFUSE;
+    scene.materials.push_back(black);
+    scene.materialNames.push_back(name);
+    return int(scene.materials.size()) - 1;
+}
+
+// "emission": radiance in W/(m^2 sr) from the side edge1 x edge2 faces, as Mitsuba's area
+// emitter; a Lambertian emitter of area A sends P = pi L A. An emission of 0 adds no light.
+void addQuadLight(const Field& emission, Scene& scene, Primitive& quad) {
+    glm::dvec3 e1(quad.edge1.x, quad.edge1.y, quad.edge1.z), e2(quad.edge2.x, quad.edge2.y, quad.edge2.z);
+    double area = glm::length(glm::cross(e1, e2));
+    // Radiance and power both within float's safe range, as for sphere lights.
+    glm::vec3 radiance = emission.color(std::min(kMaxPower, kMaxPower / (M_PI * area)));
+    if (radiance.x + radiance.y + radiance.z <= 0) return;
+    Light light{};
+    light.type = LIGHT_QUAD;
+    light.position = quad.a;
+    light.edge1 = quad.edge1;
+    light.edge2 = quad.edge2;
+    light.radiance = toFloat4(radiance);
+    light.power = toFloat4(glm::vec3(glm::dvec3(radiance) * (M_PI * area)));
+    scene.lights.push_back(light);
+    quad.emitter = int(scene.lights.size()); // 1 + its index
+}
+
+// Edges float can represent at the corner, and not parallel: checked on the file's values and
+// again after the transform.
+void requireQuadEdges(glm::vec3 corner, glm::vec3 e1, glm::vec3 e2, const Field& edge1, const Field& edge2) {
+    edge1.requireRepresentable(glm::length(glm::dvec3(e1)), corner);
+    edge2.requireRepresentable(glm::length(glm::dvec3(e2)), corner);
+    if (sineBetween(e1, e2) < 1e-6) edge2.fail("an edge not parallel to edge1 (the quad is degenerate)");
+}
+
+void parseSphere(const Field& s, Primitive& p) {
+    s.requireObject({"type", "center", "radius", "material", "transform"});
+    if (!s.has("center")) s.failMissing("center", "an array of 3 numbers");
+    if (!s.has("radius")) s.failMissing("radius", "a number > 0");
+    p.type = PRIMITIVE_SPHERE;
+    glm::vec3 centre = s["center"].point();
+    double radius = s["radius"].length(centre);
+    if (s.has("transform")) {
+        Field t = s["transform"];
+        glm::dmat4 toWorld = parseTransform(t);
+        double scale = uniformScale(toWorld, t);
+        centre = t.requirePoint(roundToFloat(transformPoint(toWorld, centre)));
+        radius = t.requireLength(radius * scale, centre);
+    }
+    p.a = toFloat4(centre, float(radius));
+}
+
+// edge1 and edge2 are vectors, so the emitting side edge1 x edge2 follows the transform (and
+// flips under a mirroring one, whose determinant is negative).
+void parseQuad(const Field& s, Scene& scene, Primitive& p) {
+    s.requireObject({"type", "corner", "edge1", "edge2", "material", "emission", "transform"});
+    for (const char* key : {"corner", "edge1", "edge2"})
+        if (!s.has(key)) s.failMissing(key, "an array of 3 numbers");
+    glm::vec3 corner = s["corner"].point();
+    glm::vec3 e1 = s["edge1"].vector(), e2 = s["edge2"].vector();
+    requireQuadEdges(corner, e1, e2, s["edge1"], s["edge2"]);
+    if (s.has("transform")) {
+        Field t = s["transform"];
+        glm::dmat4 toWorld = parseTransform(t);
+        corner = t.requirePoint(roundToFloat(transformPoint(toWorld, corner)));
+        e1 = t.requireVector(roundToFloat(transformVector(toWorld, e1)));
+        e2 = t.requireVector(roundToFloat(transformVector(toWorld, e2)));
+        requireQuadEdges(corner, e1, e2, t, t);
+    }
+    p.type = PRIMITIVE_QUAD;
+    p.a = toFloat4(corner);
+    p.edge1 = toFloat4(e1);
+    p.edge2 = toFloat4(e2);
+    if (s.has("emission")) addQuadLight(s["emission"], scene, p);
+}
+
+// "scale" then "translate" (the fields meshes had before transforms), then "transform".
+void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
+    s.requireObject({"type", "file", "material", "translate", "scale", "transform"});
+    if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
+    glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
+    glm::vec3 scale(1);
+    if (s.has("scale")) {
+        if (s["scale"].value().is_array()) {
+            scale = s["scale"].vec3();
+            if (!(scale.x > 0 && scale.y > 0 && scale.z > 0 && maxMagnitude(scale) <= kMaxCoordinate))
+                s["scale"].fail("3 numbers in (0, 1e15]");
+        } else {
+            scale = glm::vec3(float(s["scale"].number(0, kMaxCoordinate, true, false)));
+        }
+    }
+    glm::dmat4 placement(1.0);
+    for (int k = 0; k < 3; ++k) placement[k][k] = scale[k];
+    placement[3] = glm::dvec4(glm::dvec3(translate), 1);
+    if (s.has("transform")) placement = parseTransform(s["transform"]) * placement;
+    std::filesystem::path file = s["file"].string();
+    if (file.empty()) s["file"].fail("the path of an OBJ file");
+    if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
+    loadMesh(scene, file.string(), s.path(), p.material, placement);
+}
+
+} // namespace
+
+void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials) {
+    if (!shapes.value().is_array() || shapes.value().empty()) shapes.fail("a non-empty array of shapes");
+    for (size_t i = 0; i < shapes.value().size(); ++i) {
+        Field s = shapes.at(i);
+        if (!s.value().is_object()) s.fail("an object");
+        if (!s.has("type")) s.failMissing("type", "\"sphere\", \"quad\" or \"mesh\"");
+        std::string type = s["type"].string();
+        Primitive p{};
+        // An emitting shape needs no material: a pure emitter reflects nothing.
+        if (s.has("material") || !s.has("emission")) {
+            if (!s.has("material")) s.failMissing("material", "the name of a material (or an \"emission\", for a pure emitter)");
+            auto found = materials.find(s["material"].string());
+            if (found == materials.end()) s["material"].fail("the name of a material defined in \"materials\"");
+            p.material = found->second;
+        } else {
+            p.material = blackMaterial(scene);
+        }
+        if (s.has("emission") && type != "quad") s["emission"].fail("a quad (only quads emit so far)");
+        if (type == "sphere") {
+            parseSphere(s, p);
+            scene.primitives.push_back(p);
+        } else if (type == "quad") {
+            parseQuad(s, scene, p);
+            scene.primitives.push_back(p);
+        } else if (type == "mesh") {
+            parseMesh(s, scene, p);
+        } else {
+            s["type"].fail("\"sphere\", \"quad\" or \"mesh\"");
+        }
+    }
+}
+
+} // namespace ppmcl::scene_file
