@@ -288,3 +288,147 @@ TEST(SceneLoader, MissingFile) {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.json"), std::string::npos);
     }
 }
+
+namespace {
+
+// The scene's primitives after replacing its quad (shapes[1]) by `quad` with `transform`.
+Primitive transformedQuad(const json& transform, json quad = json::parse(R"({"type": "quad", "corner": [1,0,0],
+                                                 "edge1": [2,0,0], "edge2": [0,1,0], "material": "floor"})")) {
+    json scene = validScene();
+    quad["transform"] = transform;
+    scene["shapes"][1] = quad;
+    return parseScene(scene.dump(), "test.json").primitives[1];
+}
+
+void expectNear(float4 actual, glm::dvec3 expected, const char* what) {
+    EXPECT_NEAR(actual.x, expected.x, 1e-6) << what;
+    EXPECT_NEAR(actual.y, expected.y, 1e-6) << what;
+    EXPECT_NEAR(actual.z, expected.z, 1e-6) << what;
+}
+
+} // namespace
+
+// Rotated 30 degrees about z, then translated: the corner moves as a point, the edges as vectors.
+TEST(SceneLoader, QuadTransformMovesCornerAndEdges) {
+    double c = std::cos(M_PI / 6), s = 0.5;
+    Primitive quad = transformedQuad(json::parse(R"([{"rotate": {"axis": [0,0,1], "angle": 30}}, {"translate": [1,2,3]}])"));
+    expectNear(quad.a, {1 + c, 2 + s, 3}, "corner");
+    expectNear(quad.edge1, {2 * c, 2 * s, 0}, "edge1");
+    expectNear(quad.edge2, {-s, c, 0}, "edge2");
+    // 120 degrees about (1,1,1) takes x to y and y to z.
+    quad = transformedQuad(json::parse(R"({"rotate": {"axis": [2,2,2], "angle": 120}})"));
+    expectNear(quad.a, {0, 1, 0}, "corner about (1,1,1)");
+    expectNear(quad.edge2, {0, 0, 1}, "edge2 about (1,1,1)");
+    // A mirror turns the emitting side edge1 x edge2 over: mirrored in x, the quad's plane
+    // maps onto itself and its front (+z) would stay +z, but edge1 x edge2 is now -z.
+    quad = transformedQuad(json::parse(R"({"scale": [-1,1,1]})"));
+    glm::dvec3 normal = glm::cross(glm::dvec3(quad.edge1.x, quad.edge1.y, quad.edge1.z),
+                                   glm::dvec3(quad.edge2.x, quad.edge2.y, quad.edge2.z));
+    EXPECT_NEAR(normal.z, -2, 1e-12);
+}
+
+// The first element of the list applies to the points first.
+TEST(SceneLoader, TransformListsComposeInOrder) {
+    Primitive translatedThenRotated = transformedQuad(json::parse(R"([{"translate": [1,0,0]}, {"rotate": {"axis": [0,0,1], "angle": 90}}])"));
+    Primitive rotatedThenTranslated = transformedQuad(json::parse(R"([{"rotate": {"axis": [0,0,1], "angle": 90}}, {"translate": [1,0,0]}])"));
+    expectNear(translatedThenRotated.a, {0, 2, 0}, "translate, then rotate");
+    expectNear(rotatedThenTranslated.a, {1, 1, 0}, "rotate, then translate");
+    expectNear(rotatedThenTranslated.edge1, {0, 2, 0}, "edges only rotate");
+    expectNear(translatedThenRotated.edge1, {0, 2, 0}, "edges only rotate");
+}
+
+// A row-major matrix gives what the list it multiplies out gives: T R_x(30) S(2).
+TEST(SceneLoader, TransformMatrixEqualsItsList) {
+    double c = std::cos(M_PI / 6), s = 0.5;
+    json matrix = {{"matrix", {2, 0, 0, 1, 0, 2 * c, -2 * s, 2, 0, 2 * s, 2 * c, 3, 0, 0, 0, 1}}};
+    json list = json::parse(R"([{"scale": 2}, {"rotate": {"axis": [1,0,0], "angle": 30}}, {"translate": [1,2,3]}])");
+    json quad = json::parse(R"({"type": "quad", "corner": [1,1,1], "edge1": [0,1,0], "edge2": [0,0,1], "material": "floor"})");
+    Primitive fromMatrix = transformedQuad(matrix, quad), fromList = transformedQuad(list, quad);
+    expectNear(fromMatrix.a, {3, 2 + 2 * c - 2 * s, 3 + 2 * s + 2 * c}, "matrix corner");
+    for (auto [a, b] : {std::pair{fromMatrix.a, fromList.a}, {fromMatrix.edge1, fromList.edge1}, {fromMatrix.edge2, fromList.edge2}})
+        expectNear(a, {b.x, b.y, b.z}, "matrix against list");
+    // A list of one matrix is the matrix.
+    Primitive listOfMatrix = transformedQuad(json::array({matrix}), quad);
+    expectNear(listOfMatrix.edge2, {fromMatrix.edge2.x, fromMatrix.edge2.y, fromMatrix.edge2.z}, "list of one matrix");
+}
+
+TEST(SceneLoader, SphereTransformScalesItsRadius) {
+    json scene = validScene();
+    scene["shapes"][0] = json::parse(R"({"type": "sphere", "center": [1,0,0], "radius": 0.5, "material": "green",
+        "transform": [{"scale": 3}, {"rotate": {"axis": [0,1,0], "angle": 45}}, {"translate": [0,1,0]}]})");
+    Primitive sphere = parseScene(scene.dump(), "test.json").primitives[0];
+    expectNear(sphere.a, {3 * std::sqrt(0.5), 1, -3 * std::sqrt(0.5)}, "centre");
+    EXPECT_NEAR(sphere.a.w, 1.5, 1e-6);
+    // A mirror keeps a sphere one.
+    scene["shapes"][0]["transform"] = {{"scale", -2}};
+    sphere = parseScene(scene.dump(), "test.json").primitives[0];
+    expectNear(sphere.a, {-2, 0, 0}, "mirrored centre");
+    EXPECT_FLOAT_EQ(sphere.a.w, 1.0f);
+}
+
+TEST(SceneLoader, BadTransformsNameTheirField) {
+    struct TransformCase {
+        const char* name;
+        int shape; // 0: the sphere, 1: the quad
+        json transform;
+        const char* field; // the message names it, followed by ": "
+        const char* expected;
+    };
+    std::vector<TransformCase> cases = {
+        {"non-uniform scale on a sphere", 0, {{"scale", {1, 2, 1}}}, "shapes[0].transform", "uniform scale"},
+        {"shear on a sphere", 0, {{"matrix", {1, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}}, "shapes[0].transform", "uniform scale"},
+        {"sphere scaled below float's reach", 0, {{"scale", 1e-30}}, "shapes[0].transform", "a length of at least"},
+        {"singular matrix", 1, {{"matrix", {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}}, "shapes[1].transform.matrix", "non-singular"},
+        {"projective matrix", 1, {{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1}}}, "shapes[1].transform.matrix", "last row"},
+        {"matrix of 3 numbers", 1, {{"matrix", {1, 2, 3}}}, "shapes[1].transform.matrix", "16 finite numbers"},
+        {"matrix holding text", 1, {{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, "1"}}}, "shapes[1].transform.matrix", "16 finite numbers"},
+        {"unknown element", 1, json::parse(R"([{"translate": [1,0,0]}, {"shear": 1}])"), "shapes[1].transform[1].shear", "one of translate"},
+        {"two keys in one element", 1, {{"translate", {1, 0, 0}}, {"scale", 2}}, "shapes[1].transform", "exactly one of"},
+        {"empty element", 1, json::array({json::object()}), "shapes[1].transform[0]", "exactly one of"},
+        {"number as transform", 1, 5, "shapes[1].transform", "an object holding"},
+        {"zero rotation axis", 1, json::parse(R"([{"rotate": {"axis": [0,0,0], "angle": 10}}])"), "shapes[1].transform[0].rotate.axis", "non-zero axis"},
+        {"rotation without angle", 1, json::parse(R"([{"rotate": {"axis": [0,0,1]}}])"), "shapes[1].transform[0].rotate.angle", "degrees"},
+        {"rotation past a turn", 1, json::parse(R"([{"rotate": {"axis": [0,0,1], "angle": 400}}])"), "shapes[1].transform[0].rotate.angle", "[-360, 360]"},
+        {"unknown rotation field", 1, json::parse(R"([{"rotate": {"axis": [0,0,1], "angle": 4, "center": [0,0,0]}}])"), "shapes[1].transform[0].rotate.center", "axis, angle"},
+        {"zero scale", 1, {{"scale", 0}}, "shapes[1].transform.scale", "non-zero"},
+        {"scale of two numbers", 1, {{"scale", {1, 2}}}, "shapes[1].transform.scale", "3 numbers"},
+        {"translation of text", 1, {{"translate", "up"}}, "shapes[1].transform.translate", "3 numbers"},
+        {"translated beyond range", 1, {{"translate", {2e15, 0, 0}}}, "shapes[1].transform", "within +-1e+15"},
+        {"composite overflows", 1, json::parse(R"([{"scale": 1e300}, {"scale": 1e300}])"), "shapes[1].transform", "stays finite"},
+        {"quad shrunk below float's reach", 1, json::parse(R"([{"translate": [1e6,0,0]}, {"scale": [1e-30,1,1]}])"), "shapes[1].transform", "a length of at least"},
+    };
+    for (const TransformCase& c : cases) {
+        json scene = validScene();
+        scene["shapes"][c.shape]["transform"] = c.transform;
+        std::string message = errorOfJson(scene);
+        EXPECT_NE(message.find(std::string("test.json: ") + c.field + ": "), std::string::npos) << c.name << ": " << message;
+        EXPECT_NE(message.find("expected"), std::string::npos) << c.name << ": " << message;
+        EXPECT_NE(message.find(c.expected), std::string::npos) << c.name << ": " << message;
+    }
+}
+
+// scale, then translate (the mesh fields), then the transform: every vertex moves.
+TEST(SceneLoader, MeshTransformMovesEveryVertex) {
+    std::string directory = testing::TempDir();
+    std::ofstream(directory + "/transformed-triangle.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    json scene = validScene();
+    scene["shapes"].push_back(json::parse(R"({"type": "mesh", "file": "transformed-triangle.obj", "material": "floor",
+        "scale": 2, "translate": [0,1,0],
+        "transform": [{"rotate": {"axis": [0,0,1], "angle": 90}}, {"translate": [0,0,5]}]})"));
+    std::ofstream(directory + "/transformed-mesh.json") << scene.dump();
+    Scene loaded = loadScene(directory + "/transformed-mesh.json");
+    ASSERT_EQ(loaded.triangleCount(), 1);
+    // (0,0,0) -> (0,1,0) -> (-1,0,0) -> (-1,0,5); (1,0,0) -> (-1,2,5); (0,1,0) -> (-3,0,5).
+    expectNear(loaded.primitives[2].a, {-1, 0, 5}, "vertex 0");
+    expectNear(loaded.primitives[2].edge1, {0, 2, 0}, "vertex 1 - vertex 0");
+    expectNear(loaded.primitives[2].edge2, {-2, 0, 0}, "vertex 2 - vertex 0");
+    scene["shapes"][2]["transform"] = {{"translate", {2e15, 0, 0}}};
+    std::ofstream(directory + "/transformed-mesh.json") << scene.dump();
+    try {
+        loadScene(directory + "/transformed-mesh.json");
+        ADD_FAILURE() << "a mesh beyond range accepted";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("shapes[2].file"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("transform"), std::string::npos) << e.what();
+    }
+}
