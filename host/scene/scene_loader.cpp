@@ -122,9 +122,9 @@ private:
     std::vector<Frame> frames_;
 };
 
-// A JSON object together with where it sits, so every error can name file and field.
 } // namespace
 
+// Field's checks (scene_fields.h), on which the shape and light loaders build too.
 float maxMagnitude(glm::vec3 v) { return std::max({std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)}); }
 
 void Field::fail(const std::string& expected) const {
