@@ -340,8 +340,10 @@ TEST(Energy, ClosedDiffuseSphereWithALightInside) {
         double mean = 0;
         for (float v : image.rgb) mean += v / image.rgb.size();
         std::printf("direct %s: mean / closed form %.5f\n", toString(direct), mean / expected);
-        // Measured 1.00015 (photons) and 1.00001 (rays); bound 0.1 %.
-        EXPECT_NEAR(mean / expected, 1.0, 1e-3) << "direct " << toString(direct);
+        // Measured 0.99851 (photons) and 0.99942 (rays). The photons' own noise: seeds 1 to 4
+        // give 0.9985 to 1.0008 (direct photons), so the bound is 0.25 %, about 3 of its
+        // standard deviations; a lost bounce or a wrong roulette weight is off by percents.
+        EXPECT_NEAR(mean / expected, 1.0, 2.5e-3) << "direct " << toString(direct);
     }
 }
 

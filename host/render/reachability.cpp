@@ -36,6 +36,11 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
     // error of its position) is in it.
     float tolerance = h.position.w;
     for (const Light& l : scene_.lights) {
+        // Parallel light reaches every plane that faces against its direction.
+        if (l.type == LIGHT_DIRECTIONAL) {
+            if (glm::dot(vec(l.edge1), normal) < 0) return true;
+            continue;
+        }
         float radius = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;
         if (glm::dot(vec(l.position) - point, normal) + radius > tolerance) return true;
     }

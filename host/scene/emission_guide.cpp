@@ -6,11 +6,6 @@
 namespace ppmcl {
 namespace {
 
-struct Sphere {
-    glm::dvec3 centre;
-    double radius;
-};
-
 // Bounding spheres of the shapes whose surfaces turn photons into caustic photons.
 std::vector<Sphere> specularSpheres(const Scene& scene) {
     std::vector<Sphere> spheres;
@@ -82,14 +77,12 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
     std::vector<Sphere> specular = skips.causticGuiding && causticBoost > 1 ? specularSpheres(scene) : std::vector<Sphere>{};
     for (const Sphere& s : specular)
         guide.specularSpheres.push_back(float4{float(s.centre.x), float(s.centre.y), float(s.centre.z), float(s.radius)});
-    // The bounding sphere of all geometry, a little enlarged so that float rounding of its
-    // centre and radius cannot cut a corner off the box.
-    Sphere bounding{glm::dvec3(geometry.lo + geometry.hi) * 0.5, glm::length(glm::dvec3(geometry.hi - geometry.lo)) * 0.5 * (1 + 1e-5)};
+    Sphere bounding = geometryBoundingSphere(scene.primitives);
     for (Light& light : guide.lights) {
         float signs[3] = {0, 0, 0}, fraction = 1;
         if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty()) fraction = halfSpaceSigns(light, geometry, signs);
         light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
-        light.sceneSphere = float4{0, 0, 0, 0};
+        light.sceneSphere = light.type == LIGHT_DIRECTIONAL ? sphereOf(bounding) : float4{0, 0, 0, 0};
         light.sceneCone = -1;
         light.uniformProbability = 1;
         light.coneCount = 0;
@@ -101,7 +94,7 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
             // and the sphere, so photons may start where they enter it (emission.h), and where
             // the sphere looks smaller than the guided half-spaces, only its cone is sampled
             // (a sun 1e6 m away sees the scene in 1e-12 sr, not in an eighth of the sphere).
-            light.sceneSphere = float4{float(bounding.centre.x), float(bounding.centre.y), float(bounding.centre.z), float(bounding.radius)};
+            light.sceneSphere = sphereOf(bounding);
             EmissionCone cone = coneToward(position, bounding);
             if (solidAngle(cone) < allowedSolidAngle) {
                 cone.density = float(1 / solidAngle(cone));

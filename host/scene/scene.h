@@ -90,6 +90,17 @@ struct Bounds {
 // The exact box of a sphere, quad or triangle.
 Bounds primitiveBounds(const Primitive& p);
 
+struct Sphere {
+    glm::dvec3 centre;
+    double radius;
+};
+
+// The bounding sphere of all primitives' box, a little enlarged so that float rounding of its
+// centre and radius cannot cut a corner off the box: where far point lights aim their photons
+// and what a directional light's disc of photons covers.
+Sphere geometryBoundingSphere(const std::vector<Primitive>& primitives);
+float4 sphereOf(const Sphere& s); // as a Light's sceneSphere: xyz centre, w radius
+
 struct Scene {
     std::string path; // the file it came from, for messages
     CameraSpec camera;

@@ -23,6 +23,8 @@ typedef enum {
 #define LIGHT_POINT 0
 #define LIGHT_SPHERE 1 /* a sphere light (lights[]), or an emitting sphere shape (isShape) */
 #define LIGHT_QUAD 2 /* an emitting quad shape: area light on the side edge1 x edge2 faces */
+#define LIGHT_SPOT 3 /* a point light within a cone (shared/lights.h) */
+#define LIGHT_DIRECTIONAL 4 /* parallel light from infinitely far (shared/lights.h) */
 
 typedef struct {
     float4 a;     /* sphere: centre, w = radius; quad/triangle: corner (vertex 0) */

@@ -1,0 +1,27 @@
+/* The math of the spot and directional lights that the host (their power, for choosing
+ * lights) and the kernels (their photons and shadow rays) share.
+ *
+ * A spot light (Mitsuba's `spot`) is a point light whose intensity I (W/sr, on its axis) is
+ * scaled by a falloff: 1 within the beam angle, 0 beyond the cutoff angle, linear in the angle
+ * between. Its Light holds the axis in edge1 (unit, w = cos cutoff) and in edge2 the cutoff
+ * and beam angles (radians) and 1 - cos cutoff (computed in double on the host).
+ *
+ * A directional light sends irradiance E (W/m^2, on a plane facing it) along edge1 (unit, the
+ * direction light travels) from infinitely far: its photons start on a disc facing it that
+ * covers the bounding sphere of the scene (Light.sceneSphere), so each carries E pi R^2 / N. */
+#ifndef PPMCL_LIGHTS_H
+#define PPMCL_LIGHTS_H
+
+#include "portable.h"
+#include "types.h"
+
+/* The spot's falloff for a direction at cos theta = cosine from its axis. */
+INLINE float spotFalloff(GLOBAL const Light* light, float cosine) {
+    float cutoff = light->edge2.x, beam = light->edge2.y;
+    if (cosine <= light->edge1.w) return 0.0f;
+    float angle = acos(fmin(cosine, 1.0f));
+    if (angle <= beam) return 1.0f;
+    return fmax(0.0f, (cutoff - angle) / fmax(cutoff - beam, 1e-7f));
+}
+
+#endif
