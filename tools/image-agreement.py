@@ -4,7 +4,7 @@
     image-agreement.py mean OUT.exr A.exr B.exr
         the average of two independent renders of equal weight (the reference of 2N spp)
     image-agreement.py compare IMAGE.exr REFERENCE.exr [--noise A.exr B.exr] [--block 32]
-                       [--difference DIFF.exr]
+                       [--roi x0,y0,x1,y1] [--difference DIFF.exr]
         relMSE (ppmcl's: mean over pixels and channels of (x - y)^2 / (y^2 + 0.01)), the mean
         deviation mean(x) / mean(y) - 1 per channel and of the luminance, and the blocks whose
         mean luminance deviates most. With --noise (the two halves of REFERENCE), the same
@@ -67,13 +67,23 @@ def compare(args):
     image, reference = read(args.image), read(args.reference)
     if image.shape != reference.shape:
         sys.exit(f"{args.image} is {image.shape[1]}x{image.shape[0]}, {args.reference} {reference.shape[1]}x{reference.shape[0]}")
+    noise = (read(args.noise[0]), read(args.noise[1])) if args.noise else None
+    if args.roi:
+        if len(args.roi) != 4:
+            sys.exit("--roi: expected x0,y0,x1,y1")
+        x0, y0, x1, y1 = args.roi
+        if not (0 <= x0 <= x1 < image.shape[1] and 0 <= y0 <= y1 < image.shape[0]):
+            sys.exit(f"--roi {x0},{y0},{x1},{y1}: expected x0,y0,x1,y1 (inclusive) inside the image")
+        image, reference = image[y0:y1 + 1, x0:x1 + 1], reference[y0:y1 + 1, x0:x1 + 1]
+        noise = tuple(n[y0:y1 + 1, x0:x1 + 1] for n in noise) if noise else None
+        print(f"region x {x0}-{x1}, y {y0}-{y1} (block coordinates below are relative to it)")
     channels, luminance = mean_deviation(image, reference)
     deviation = block_deviation(image, reference, args.block)
     print(f"relMSE {rel_mse(image, reference):.6g}")
     print(f"mean deviation R {channels[0]:+.4%} G {channels[1]:+.4%} B {channels[2]:+.4%} luminance {luminance:+.4%}")
     print(f"block ({args.block}x{args.block} px) luminance deviation: RMS {np.sqrt(np.nanmean(deviation ** 2)):.4%}")
-    if args.noise:
-        a, b = read(args.noise[0]), read(args.noise[1])
+    if noise:
+        a, b = noise
         noise_channels, noise_luminance = mean_deviation(a, b)
         noise_blocks = block_deviation(a, b, args.block)
         # Each half has twice the variance of their mean, REFERENCE: relMSE(A, B) is four times
@@ -103,6 +113,8 @@ def main():
     check.add_argument("image")
     check.add_argument("reference")
     check.add_argument("--noise", nargs=2, metavar=("A", "B"), help="the reference's two independent halves")
+    check.add_argument("--roi", type=lambda text: [int(v) for v in text.split(",")], metavar="x0,y0,x1,y1",
+                       help="compare only this region (inclusive, row 0 at the top), as ppmcl compare --roi")
     check.add_argument("--block", type=int, default=32, help="block size in pixels (default 32)")
     check.add_argument("--worst", type=int, default=5, help="blocks to list (default 5)")
     check.add_argument("--difference", help="EXR to write image - reference to")
