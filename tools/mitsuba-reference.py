@@ -8,8 +8,8 @@ virtual environment outside the repository:
 
     python3 -m venv /work/venv-mitsuba && /work/venv-mitsuba/bin/pip install mitsuba numpy
 
-Variants: `scalar_rgb` runs anywhere. `llvm_ad_rgb` (the default here; 2x faster on 2 cores)
-needs a libLLVM that can select the `llvm.minimum` intrinsic Dr.Jit 1.5 emits: Debian
+Variants: `scalar_rgb` runs anywhere. `llvm_ad_rgb` (the default here, about 1.6x faster on
+2 cores) needs a libLLVM that can select the `llvm.minimum` intrinsic Dr.Jit 1.5 emits: Debian
 bookworm's libLLVM 14 and 15 abort with "LLVM ERROR: Cannot select ... fminimum", libLLVM 19
 works. On Debian: `apt-get install -y libllvm19` (a system package for this script only, not
 one of the project's installs); the script points Dr.Jit at it through DRJIT_LIBLLVM_PATH
