@@ -1,9 +1,10 @@
-/* Direct light by shadow rays at the HitPoints (--direct rays): point lights exactly, sphere
- * lights by one sample per call in the cone they subtend. Adds the radiance toward the eye
+/* Direct light by shadow rays at the HitPoints (--direct rays): point, spot and directional
+ * lights exactly, sphere and quad lights by one sample per call. Adds the radiance toward the eye
  * (the HitPoint's weight times irradiance E) into directSum of its statistics, which no other
  * HitPoint of the same pass shares; the host divides by the number of calls. */
 #include "hitpoint_response.h"
 #include "shared/geometry.h"
+#include "shared/lights.h"
 #include "shared/optics.h"
 
 /* The numbers for one area-light sample. Stochastic: one sample per iteration, the
@@ -92,6 +93,37 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             continue;
         }
 #endif
+#ifdef HAS_ENVIRONMENT
+        if (light->type == LIGHT_ENVIRONMENT) {
+            /* A cosine-weighted direction: an unshadowed one gives pi L, times the response. */
+            float u1, u2;
+            lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
+            float3 direction = sampleCosineHemisphere(normal, u1, u2);
+            if (traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT) continue;
+            irradiance += light->radiance.xyz * (PI_F * hitPointResponse(hitPoints + i, materials, direction));
+            continue;
+        }
+#endif
+#ifdef HAS_DIRECTIONAL_LIGHTS
+        if (light->type == LIGHT_DIRECTIONAL) {
+            /* E cos from the direction the light comes from, unless anything lies that way. */
+            float3 towardLight = -light->edge1.xyz;
+            float cosine = dot(towardLight, normal);
+            if (cosine <= 0.0f ||
+                traceRay(nodes, primitives, origin, towardLight, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT)
+                continue;
+            irradiance += light->radiance.xyz * (cosine * hitPointResponse(hitPoints + i, materials, towardLight));
+            continue;
+        }
+#endif
+        /* A point light; a spot is one scaled by its falloff toward the HitPoint. */
+        float falloff = 1.0f;
+#ifdef HAS_SPOT_LIGHTS
+        if (light->type == LIGHT_SPOT) {
+            falloff = spotFalloff(light, -dot(toLight, light->edge1.xyz) / distance);
+            if (falloff <= 0.0f) continue;
+        }
+#endif
         float3 direction = toLight / distance;
         float cosine = dot(direction, normal);
         if (cosine <= 0.0f) continue;
@@ -99,7 +131,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         float shadowLength = length(shadowRay);
         if (traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unusedPrimitive) != NO_HIT)
             continue;
-        irradiance += light->radiance.xyz * (cosine / distance2 * hitPointResponse(hitPoints + i, materials, direction));
+        irradiance += light->radiance.xyz * (falloff * cosine / distance2 * hitPointResponse(hitPoints + i, materials, direction));
     }
     directSum[hitPoints[i].state] += (float4)(irradiance * hitPoints[i].weight.xyz, 0.0f);
 }

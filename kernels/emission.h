@@ -5,6 +5,7 @@
 #define PPMCL_EMISSION_H
 #include "bounce_guiding.h"
 #include "shared/geometry.h"
+#include "shared/lights.h"
 #include "shared/optics.h"
 
 /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it uniform
@@ -92,6 +93,36 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
 #else
         *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
 #endif
+        return;
+    }
+#endif
+#ifdef HAS_SPOT_LIGHTS
+    if (light->type == LIGHT_SPOT) {
+        /* Uniform in the cutoff cone (density 1 / (2 pi (1 - cos cutoff))); the flux is
+         * I falloff / density, so no guiding: the cone is the spot's own. */
+        *origin = light->position.xyz;
+        *direction = sampleCone(light->edge1.xyz, light->edge2.z, u1, u2);
+        *flux = light->radiance.xyz * (spotFalloff(light, dot(*direction, light->edge1.xyz)) * 2.0f * PI_F * light->edge2.z /
+                                       light->selectProbability);
+        return;
+    }
+#endif
+#if defined(HAS_DIRECTIONAL_LIGHTS) || defined(HAS_ENVIRONMENT)
+    if (light->type == LIGHT_DIRECTIONAL || light->type == LIGHT_ENVIRONMENT) {
+        /* A uniform point of the disc facing the light that covers the scene's bounding
+         * sphere, one diameter behind it: every photon carries E pi R^2 / N. An environment's
+         * direction is uniform over the sphere, so its photons carry L 4 pi pi R^2 / N. */
+        float3 along = light->type == LIGHT_DIRECTIONAL ? light->edge1.xyz : sampleUniformSphere(u1, u2);
+        if (light->type == LIGHT_ENVIRONMENT) {
+            u1 = rngNextFloat(rng);
+            u2 = rngNextFloat(rng);
+        }
+        float3 tangent, bitangent;
+        orthonormalBasis(along, &tangent, &bitangent);
+        float radius = light->sceneSphere.w * sqrt(u1), phi = 2.0f * PI_F * u2;
+        *origin = light->sceneSphere.xyz - along * (2.0f * light->sceneSphere.w) +
+                  (tangent * cos(phi) + bitangent * sin(phi)) * radius;
+        *direction = along;
         return;
     }
 #endif

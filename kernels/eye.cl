@@ -25,7 +25,8 @@ typedef struct {
 
 /* What an eye ray meets: the distance (NO_HIT: nothing), the primitive (-1 for a sphere
  * light, which eye rays see but which blocks nothing else), and the radiance it sees emitted
- * there: a sphere light, or the front of an emitting shape (the side its normal faces). Shadow
+ * there: a sphere light, the front of an emitting shape (the side its normal faces), or the
+ * environment where the ray leaves the scene. Shadow
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
 inline float traceEyeRay(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Light* lights,
@@ -45,6 +46,14 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
     if (lightHit >= 0) {
         *primitiveIndex = -1;
         *emitted = lights[lightHit].radiance.xyz;
+        return t;
+    }
+#endif
+#ifdef HAS_ENVIRONMENT
+    /* Leaving the scene: the environment's radiance. */
+    if (t == NO_HIT) {
+        for (int i = 0; i < lightCount; ++i)
+            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted = lights[i].radiance.xyz;
         return t;
     }
 #endif
@@ -163,7 +172,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         int split = next.otherWeight.x > 0.0f || next.otherWeight.y > 0.0f || next.otherWeight.z > 0.0f;
 #ifdef EYE_STOCHASTIC
         /* One branch, chosen with its probability: the weight keeps its size. */
-#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES)
+#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT)
         /* The other branch's first segment, for its emission only (see EyeRay.emissionScale). */
         if (split) {
             int unusedPrimitive;

@@ -303,3 +303,225 @@ TEST(SphereShapeLights, EyeRaysSeeTheEmittedRadiance) {
     Image image = renderScene(renderer);
     for (int i = 0; i < 64; ++i) EXPECT_FLOAT_EQ(image.rgb[3 * size_t(i) + 1], 10.0f) << "pixel " << i;
 }
+
+namespace {
+
+// A 4 m floor (albedo 0.5) seen from 2 m straight above (fov 60), lit by one light.
+json floorUnder(const json& light, const std::string& direct, const std::string& eye) {
+    json scene = json::parse(R"({
+      "camera": {"eye": [0, 2, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 60, "width": 32, "height": 32},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}, "black": {"type": "diffuse", "albedo": [0, 0, 0]}},
+      "shapes": [{"type": "quad", "corner": [-2, 0, -2], "edge1": [0, 0, 4], "edge2": [4, 0, 0], "material": "floor"}]})");
+    scene["lights"] = json::array({light});
+    scene["render"] = {{"photons", 2000000}, {"initial_radius", 0.04}, {"direct", direct}, {"eye", eye}};
+    return scene;
+}
+
+void floorPointFromAbove(int x, int y, double* px, double* pz) {
+    double t = std::tan(30 * M_PI / 180);
+    *px = 2 * t * (2 * (x + 0.5) / 32 - 1);
+    *pz = -2 * t * (1 - 2 * (y + 0.5) / 32);
+}
+
+// The spot of SpotLights below: at (0.3, 1.5, 0) aimed at (0.3, 0, 0.2), cutoff 30, beam 20
+// degrees, 5 W/sr. Its falloff in double, as Mitsuba's: linear in the angle between.
+double spotRadiance(double x, double z) {
+    double dx = x - 0.3, dy = -1.5, dz = z, d2 = dx * dx + dy * dy + dz * dz, d = std::sqrt(d2);
+    double ax = 0, ay = -1.5, az = 0.2, al = std::sqrt(ay * ay + az * az);
+    double angle = std::acos((dx * ax + dy * ay + dz * az) / (d * al));
+    double cutoff = 30 * M_PI / 180, beam = 20 * M_PI / 180;
+    double falloff = angle <= beam ? 1 : angle >= cutoff ? 0 : (cutoff - angle) / (cutoff - beam);
+    return 0.5 / M_PI * 5 * falloff * (1.5 / d) / d2;
+}
+
+const char* const kSpot = R"({"type": "spot", "position": [0.3, 1.5, 0], "look_at": [0.3, 0, 0.2], "intensity": [5, 5, 5],
+                              "cutoff_angle": 30, "beam_width": 20})";
+
+} // namespace
+
+TEST(SpotLights, LoaderGivesThePowerOfItsFalloff) {
+    Scene scene = parseScene(floorUnder(json::parse(kSpot), "rays", "fixed").dump(), "spot.json");
+    ASSERT_EQ(scene.lights.size(), 1u);
+    const Light& l = scene.lights[0];
+    EXPECT_EQ(l.type, LIGHT_SPOT);
+    // P = 2 pi I (integral of falloff sin theta), by the midpoint rule here.
+    double integral = 0, cutoff = 30 * M_PI / 180, beam = 20 * M_PI / 180;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        double theta = (i + 0.5) * cutoff / n;
+        integral += (theta <= beam ? 1 : (cutoff - theta) / (cutoff - beam)) * std::sin(theta) * cutoff / n;
+    }
+    EXPECT_NEAR(l.power.x, 2 * M_PI * 5 * integral, 1e-5 * l.power.x);
+    EXPECT_NEAR(l.edge1.w, std::cos(cutoff), 1e-7);
+    auto errorOf = [](const json& light) {
+        try {
+            parseScene(floorUnder(light, "rays", "fixed").dump(), "spot.json");
+        } catch (const SceneError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    json wide = json::parse(kSpot);
+    wide["beam_width"] = 40;
+    EXPECT_NE(errorOf(wide).find("lights[0].beam_width: expected a number in [0, 30]"), std::string::npos) << errorOf(wide);
+    json both = json::parse(kSpot);
+    both["direction"] = {0, -1, 0};
+    EXPECT_NE(errorOf(both).find("lights[0].direction"), std::string::npos) << errorOf(both);
+    json neither = json::parse(kSpot);
+    neither.erase("look_at");
+    EXPECT_NE(errorOf(neither).find("lights[0].direction: missing"), std::string::npos) << errorOf(neither);
+    json flat = json::parse(kSpot);
+    flat["cutoff_angle"] = 180;
+    EXPECT_NE(errorOf(flat).find("lights[0].cutoff_angle"), std::string::npos) << errorOf(flat);
+}
+
+// Shadow rays at pixel centres (fixed eye pass): each pixel is I falloff cos / d^2 exactly, up
+// to float. Photons alone (uniform in the cutoff cone, weighted by the falloff): the sum over
+// the pixels, within their noise. Measured: worst pixel 2e-6 of the brightest off; photons
+// 0.995x.
+TEST(SpotLights, ShadowRaysAndPhotonsGiveTheFalloff) {
+    Scene exact = parseScene(floorUnder(json::parse(kSpot), "rays", "fixed").dump(), "spot.json");
+    Renderer rays(exact, exact.render, context());
+    Image image = renderScene(rays);
+    double worst = 0, sum = 0, expectedSum = 0;
+    int lit = 0, dark = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            double px, pz;
+            floorPointFromAbove(x, y, &px, &pz);
+            double expected = spotRadiance(px, pz), value = image.pixel(x, y)[0];
+            expectedSum += expected;
+            if (expected == 0) {
+                ++dark;
+                EXPECT_EQ(value, 0.0f) << x << " " << y;
+                continue;
+            }
+            ++lit;
+            // Relative to the spot's brightest: near the cutoff the falloff is a small
+            // difference of angles, acos of a float cosine there carries 1e-7 rad.
+            worst = std::max(worst, std::fabs(value - expected) / spotRadiance(0.3, 0.2));
+        }
+    std::printf("spot by rays: %d pixels lit, %d outside the cone, worst %.2e off\n", lit, dark, worst);
+    EXPECT_GT(lit, 200);
+    EXPECT_GT(dark, 100);
+    EXPECT_LT(worst, 1e-4);
+
+    Scene photonsOnly = parseScene(floorUnder(json::parse(kSpot), "photons", "stochastic").dump(), "spot.json");
+    Renderer photons(photonsOnly, photonsOnly.render, context());
+    image = renderScene(photons);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) sum += image.pixel(x, y)[0];
+    std::printf("spot by photons: ratio of sums %.4f\n", sum / expectedSum);
+    EXPECT_NEAR(sum / expectedSum, 1.0, 0.03);
+}
+
+// A directional light (3 W/m^2 along (0.6, -1, 0.4)) and a black ball that shades the floor:
+// E cos where the way to the light is free, 0 in the ball's shadow; by rays per pixel, by
+// photons (a disc over the scene's bounding sphere) in sum. Measured: 24 pixels shadowed, every
+// pixel within 1e-5 by rays; photons 0.9975x.
+TEST(DirectionalLights, ShadowRaysAndPhotonsGiveTheIrradiance) {
+    json light = json::parse(R"({"type": "directional", "direction": [0.6, -1, 0.4], "irradiance": [3, 3, 3]})");
+    auto scene = [&](const std::string& direct, const std::string& eye) {
+        json s = floorUnder(light, direct, eye);
+        s["shapes"].push_back(json::parse(R"({"type": "sphere", "center": [-0.6, 0.5, -0.4], "radius": 0.2, "material": "black"})"));
+        return parseScene(s.dump(), "directional.json");
+    };
+    double length = std::sqrt(0.36 + 1 + 0.16), cosine = 1 / length;
+    double ux = -0.6 / length, uy = 1 / length, uz = -0.4 / length; // toward the light
+    const double bx = -0.6, by = 0.5, bz = -0.4; // the ball's centre
+    // Expected radiance, and whether the point is near the shadow's edge (2 cm).
+    auto expected = [&](double x, double z, bool* edge) {
+        // Closest approach of the ray from (x, 0, z) toward the light to the ball's centre.
+        double cx = bx - x, cy = by, cz = bz - z, t = cx * ux + cy * uy + cz * uz;
+        double mx = cx - t * ux, my = cy - t * uy, mz = cz - t * uz, miss = std::sqrt(mx * mx + my * my + mz * mz);
+        *edge = std::fabs(miss - 0.2) < 0.02;
+        return miss < 0.2 && t > 0 ? 0.0 : 0.5 / M_PI * 3 * cosine;
+    };
+    Scene exact = scene("rays", "fixed");
+    ASSERT_EQ(exact.lights.size(), 1u);
+    EXPECT_NEAR(exact.lights[0].power.x, 3 * M_PI * exact.lights[0].sceneSphere.w * exact.lights[0].sceneSphere.w,
+                1e-4 * exact.lights[0].power.x);
+    Renderer rays(exact, exact.render, context());
+    Image image = renderScene(rays);
+    Scene photonScene = scene("photons", "stochastic");
+    Renderer photons(photonScene, photonScene.render, context());
+    Image photonImage = renderScene(photons);
+    int shadowed = 0;
+    double sum = 0, expectedSum = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            double px, pz;
+            bool edge;
+            floorPointFromAbove(x, y, &px, &pz);
+            // Pixels that see the ball itself (the camera ray passes within 2.5 cm of it) hold none of the floor.
+            // The ray from the camera (0, 2, 0) to the floor point, at its closest to the ball.
+            double along = (bx * px + (by - 2) * -2 + bz * pz) / (px * px + 4 + pz * pz);
+            double mx = along * px - bx, my = 2 - 2 * along - by, mz = along * pz - bz;
+            if (std::sqrt(mx * mx + my * my + mz * mz) < 0.225) continue;
+            double e = expected(px, pz, &edge);
+            expectedSum += e;
+            sum += photonImage.pixel(x, y)[0];
+            if (edge) continue;
+            shadowed += e == 0;
+            EXPECT_NEAR(image.pixel(x, y)[0], e, 1e-5) << x << " " << y;
+        }
+    EXPECT_GT(shadowed, 10);
+    std::printf("directional: %d pixels in the ball's shadow; photons: ratio of sums %.4f\n", shadowed, sum / expectedSum);
+    EXPECT_NEAR(sum / expectedSum, 1.0, 0.03);
+}
+
+// A diffuse ball (albedo 0.5) in a constant environment (radiance 2): every point of a convex
+// shape sees the sky over its whole hemisphere, so the ball's radiance is 0.5 x 2 everywhere
+// (a white furnace), and the pixels beside it see the sky itself. By shadow rays (cosine
+// directions: each unshadowed sample is pi L exactly) at pixel centres, and by photons (from
+// a disc covering the scene, directions uniform) in sum over the ball. Measured: photons
+// 1.0056x on the ball.
+TEST(EnvironmentLights, ADiffuseBallInAConstantSkyIsAWhiteFurnace) {
+    auto scene = [](const std::string& direct, const std::string& eye) {
+        json s = json::parse(R"({
+          "camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0], "fov_y": 50, "width": 32, "height": 32},
+          "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+          "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "grey"}],
+          "lights": [{"type": "environment", "radiance": [2, 2, 2]}]})");
+        s["render"] = {{"photons", 2000000}, {"initial_radius", 0.05}, {"direct", direct}, {"eye", eye}};
+        return parseScene(s.dump(), "furnace.json");
+    };
+    // Whether pixel (x, y)'s centre ray meets the ball, and whether it passes near its rim.
+    auto hitsBall = [](int x, int y, bool* rim) {
+        double t = std::tan(25 * M_PI / 180);
+        double dx = t * (2 * (x + 0.5) / 32 - 1), dy = t * (1 - 2 * (y + 0.5) / 32), dz = -1;
+        double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+        // Distance from the centre to the ray from (0, 0, 3): |(0, 0, -3) x d| / |d|.
+        double miss = 3 * std::sqrt(dx * dx + dy * dy) / length;
+        *rim = std::fabs(miss - 1) < 0.1; // more than a pixel: the stochastic pass samples its whole box
+        return miss < 1;
+    };
+    Scene exact = scene("rays", "fixed");
+    Renderer rays(exact, exact.render, context());
+    Image image = renderScene(rays);
+    Scene photonScene = scene("photons", "stochastic");
+    Renderer photons(photonScene, photonScene.render, context());
+    Image photonImage = renderScene(photons);
+    int ball = 0, sky = 0;
+    double sum = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            bool rim;
+            bool onBall = hitsBall(x, y, &rim);
+            if (rim) continue;
+            if (onBall) {
+                ++ball;
+                sum += photonImage.pixel(x, y)[1];
+                EXPECT_NEAR(image.pixel(x, y)[1], 1.0, 1e-5) << x << " " << y;
+            } else {
+                ++sky;
+                EXPECT_FLOAT_EQ(image.pixel(x, y)[1], 2.0f) << x << " " << y;
+                // Summed over the iterations in float (at the brightest light's scale), then averaged.
+                EXPECT_NEAR(photonImage.pixel(x, y)[1], 2.0f, 1e-4) << x << " " << y;
+            }
+        }
+    std::printf("environment: %d ball pixels, %d sky pixels; photons on the ball: mean %.4f (1 expected)\n", ball, sky, sum / ball);
+    EXPECT_GT(ball, 300);
+    EXPECT_GT(sky, 200);
+    EXPECT_NEAR(sum / ball, 1.0, 0.03);
+}

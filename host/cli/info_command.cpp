@@ -72,6 +72,13 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                                   << 100 * (1 - l.uniformProbability) << "% of its photons, " << s.causticBoost
                                   << "x as dense as elsewhere\n";
                 line(guide.guidesBounces(), "cosine directions: diffuse bounces and sphere lights aim extra photons at mirrors and glass (caustic guiding)");
+                // What caustic guiding does not cover: spot and directional lights emit by their own distribution.
+                for (const Light& l : guide.lights)
+                    if (l.type == LIGHT_SPOT || isDistantLight(l))
+                        std::cout << "       light " << (&l - guide.lights.data()) << " ("
+                                  << (l.type == LIGHT_SPOT ? "spot" : l.type == LIGHT_DIRECTIONAL ? "directional" : "environment")
+                                  << "): no caustic guiding, photons "
+                                  << (l.type == LIGHT_SPOT ? "uniform in its cutoff cone" : "uniform over a disc covering the scene") << "\n";
                 return ExitOk;
             });
             return status;

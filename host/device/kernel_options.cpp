@@ -33,6 +33,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
     add(scene.hasLight(LIGHT_SPOT), "HAS_SPOT_LIGHTS", "the scene has spot lights");
     add(scene.hasLight(LIGHT_DIRECTIONAL), "HAS_DIRECTIONAL_LIGHTS", "the scene has directional lights");
+    add(scene.hasLight(LIGHT_ENVIRONMENT), "HAS_ENVIRONMENT", "the scene has an environment light (eye rays that leave the scene see it)");
     add(scene.hasEmittingShape(), "HAS_EMITTING_SHAPES", "a shape emits light (eye rays see it where they meet it)");
     EmissionGuide guide = guideEmission(scene, settings.skips, settings.causticBoost);
     add(guide.causticLights > 0, "HAS_EMISSION_CONES", "caustic guiding: point lights aim a share of their photons at mirrors and glass");

@@ -36,7 +36,8 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
     // error of its position) is in it.
     float tolerance = h.position.w;
     for (const Light& l : scene_.lights) {
-        // Parallel light reaches every plane that faces against its direction.
+        // An environment reaches every plane; parallel light every one that faces against it.
+        if (l.type == LIGHT_ENVIRONMENT) return true;
         if (l.type == LIGHT_DIRECTIONAL) {
             if (glm::dot(vec(l.edge1), normal) < 0) return true;
             continue;

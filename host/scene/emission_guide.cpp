@@ -82,7 +82,7 @@ EmissionGuide guideEmission(const Scene& scene, const Skips& skips, double caust
         float signs[3] = {0, 0, 0}, fraction = 1;
         if (skips.guiding && light.type == LIGHT_POINT && !geometry.empty()) fraction = halfSpaceSigns(light, geometry, signs);
         light.emissionSigns = float4{signs[0], signs[1], signs[2], fraction};
-        light.sceneSphere = light.type == LIGHT_DIRECTIONAL ? sphereOf(bounding) : float4{0, 0, 0, 0};
+        light.sceneSphere = isDistantLight(light) ? sphereOf(bounding) : float4{0, 0, 0, 0};
         light.sceneCone = -1;
         light.uniformProbability = 1;
         light.coneCount = 0;

@@ -1,5 +1,6 @@
-// Lights: point and spot lights (radiant intensity), sphere lights (total power) and
-// directional lights (irradiance), after the emitting shapes have added theirs.
+// Lights: point and spot lights (radiant intensity), sphere lights (total power), directional
+// lights (irradiance) and a constant environment (radiance), after the emitting shapes have
+// added theirs.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,7 +10,7 @@
 namespace ppmcl::scene_file {
 namespace {
 
-const char* const kLightTypes = "\"point\", \"spot\", \"sphere\" or \"directional\"";
+const char* const kLightTypes = "\"point\", \"spot\", \"sphere\", \"directional\" or \"environment\"";
 
 // A unit direction from "direction" (a vector) or "look_at" (a point other than `from`).
 glm::vec3 aim(const Field& l, glm::vec3 from, bool allowLookAt) {
@@ -59,6 +60,19 @@ void parseDirectional(const Field& l, Light& light) {
     light.power = light.radiance;
 }
 
+// Constant radiance L from every direction that leaves the scene (eye rays see it there). Its
+// power, L pi 4 pi R^2 into the scene's bounding sphere, is set once the scene is known
+// (finalizeScene); here it only needs to be non-zero where L is.
+void parseEnvironment(const Field& l, Light& light, const Scene& scene) {
+    l.requireObject({"type", "radiance"});
+    if (!l.has("radiance")) l.failMissing("radiance", "3 components >= 0 (W/(m^2 sr))");
+    for (const Light& other : scene.lights)
+        if (other.type == LIGHT_ENVIRONMENT) l.fail("at most one environment light (this is the second)");
+    light.type = LIGHT_ENVIRONMENT;
+    light.radiance = toFloat4(l["radiance"].color(kMaxPower));
+    light.power = light.radiance;
+}
+
 } // namespace
 
 void parseLights(const Field& lights, Scene& scene) {
@@ -86,6 +100,8 @@ void parseLights(const Field& lights, Scene& scene) {
             parseSpot(l, light);
         } else if (type == "directional") {
             parseDirectional(l, light);
+        } else if (type == "environment") {
+            parseEnvironment(l, light, scene);
         } else if (type == "sphere") {
             l.requireObject({"type", "center", "radius", "power"});
             if (!l.has("center")) l.failMissing("center", "an array of 3 numbers");

@@ -44,7 +44,7 @@ bool Scene::hasEmittingShape() const {
     return std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.isShape != 0; });
 }
 
-bool Scene::hasAreaLight() const { return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD); }
+bool Scene::hasAreaLight() const { return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD) || hasLight(LIGHT_ENVIRONMENT); }
 
 bool Scene::canInterreflect() const {
     if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_DIELECTRIC) || hasMaterial(MATERIAL_CONDUCTOR)) return true;
@@ -132,16 +132,19 @@ Sphere geometryBoundingSphere(const std::vector<Primitive>& primitives) {
     return {glm::dvec3(geometry.lo + geometry.hi) * 0.5, glm::length(glm::dvec3(geometry.hi - geometry.lo)) * 0.5 * (1 + 1e-5)};
 }
 
+bool isDistantLight(const Light& l) { return l.type == LIGHT_DIRECTIONAL || l.type == LIGHT_ENVIRONMENT; }
+
 float4 sphereOf(const Sphere& s) { return float4{float(s.centre.x), float(s.centre.y), float(s.centre.z), float(s.radius)}; }
 
 void finalizeScene(Scene& scene) {
     // A directional light's photons leave a disc covering the scene: its power is E pi R^2.
     Sphere bounding = geometryBoundingSphere(scene.primitives);
-    for (Light& l : scene.lights)
-        if (l.type == LIGHT_DIRECTIONAL) {
-            double disc = M_PI * bounding.radius * bounding.radius;
-            l.power = float4{float(l.radiance.x * disc), float(l.radiance.y * disc), float(l.radiance.z * disc), 0};
-        }
+    // An environment's, uniform directions into the same disc: L 4 pi (pi R^2).
+    for (Light& l : scene.lights) {
+        double disc = M_PI * bounding.radius * bounding.radius;
+        double scale = l.type == LIGHT_DIRECTIONAL ? disc : l.type == LIGHT_ENVIRONMENT ? 4 * M_PI * disc : 0;
+        if (scale > 0) l.power = float4{float(l.radiance.x * scale), float(l.radiance.y * scale), float(l.radiance.z * scale), 0};
+    }
     // A light without power emits no photon; keeping it would only give it probability 0.
     // Emitting shapes name their light by index, so the indices that remain are renumbered.
     std::vector<int> renumbered(scene.lights.size(), 0);
@@ -161,7 +164,7 @@ void finalizeScene(Scene& scene) {
     Bounds bounds;
     for (const Primitive& p : scene.primitives) bounds.grow(primitiveBounds(p));
     for (const Light& l : scene.lights) {
-        if (l.type == LIGHT_DIRECTIONAL) continue; // from infinitely far: no position
+        if (isDistantLight(l)) continue; // from infinitely far: no position
         glm::vec3 c(l.position.x, l.position.y, l.position.z);
         float r = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;
         bounds.grow(c - glm::vec3(r));
@@ -171,7 +174,7 @@ void finalizeScene(Scene& scene) {
     scene.boundsHi = bounds.hi;
     for (Light& light : scene.lights) {
         light.emissionSigns = float4{0, 0, 0, 1};
-        light.sceneSphere = light.type == LIGHT_DIRECTIONAL ? sphereOf(bounding) : float4{0, 0, 0, 0};
+        light.sceneSphere = isDistantLight(light) ? sphereOf(bounding) : float4{0, 0, 0, 0};
         light.sceneCone = -1;
         light.uniformProbability = 1;
         light.coneCount = 0;

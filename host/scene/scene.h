@@ -100,6 +100,9 @@ struct Sphere {
 // and what a directional light's disc of photons covers.
 Sphere geometryBoundingSphere(const std::vector<Primitive>& primitives);
 float4 sphereOf(const Sphere& s); // as a Light's sceneSphere: xyz centre, w radius
+// Directional and environment lights: from infinitely far, their photons start on a disc
+// covering the scene's bounding sphere (Light.sceneSphere), and they have no position.
+bool isDistantLight(const Light& l);
 
 struct Scene {
     std::string path; // the file it came from, for messages
@@ -116,7 +119,7 @@ struct Scene {
     bool hasPrimitive(int type) const;
     bool hasMaterial(int type) const;
     bool hasLight(int type) const;
-    bool hasAreaLight() const; // lights whose direct light needs several shadow samples
+    bool hasAreaLight() const; // lights whose direct light needs several shadow samples (area lights, an environment)
     bool hasEmittingShape() const; // a sphere or quad of the scene that emits (Light::isShape)
     int triangleCount() const;
     // True if light leaving any surface can reach another: false only for specular-free

@@ -52,6 +52,7 @@ inline float3 fmin(float3 a, float3 b) {
 inline float3 fmax(float3 a, float3 b) {
     return MAKE_FLOAT3(std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z));
 }
+using std::acos;
 using std::cos;
 using std::erf;
 using std::exp;

@@ -25,6 +25,7 @@ typedef enum {
 #define LIGHT_QUAD 2 /* an emitting quad shape: area light on the side edge1 x edge2 faces */
 #define LIGHT_SPOT 3 /* a point light within a cone (shared/lights.h) */
 #define LIGHT_DIRECTIONAL 4 /* parallel light from infinitely far (shared/lights.h) */
+#define LIGHT_ENVIRONMENT 5 /* constant radiance from every direction that leaves the scene */
 
 typedef struct {
     float4 a;     /* sphere: centre, w = radius; quad/triangle: corner (vertex 0) */
