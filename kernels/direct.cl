@@ -22,6 +22,12 @@ inline void lightSample(__global const HitPoint* hitPoint, int light, ulong seed
 #endif
 }
 
+/* The cosine light arriving along `direction` is weighed by: the shading normal's, where the
+ * direction is above the surface itself (geometric normal) too; else 0. */
+inline float receiverCosine(float3 direction, float3 geometric, float3 shading) {
+    return dot(direction, geometric) > 0.0f ? fmax(dot(direction, shading), 0.0f) : 0.0f;
+}
+
 __kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Material* materials,
                           __global const Light* lights, int lightCount,
                           __global const HitPoint* hitPoints, uint hitPointCount,
@@ -31,6 +37,11 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
     float3 point = hitPoints[i].position.xyz;
     float3 normal = hitPoints[i].normal.xyz;
     float3 origin = point + normal * hitPoints[i].position.w; /* the eye pass stored the spawn offset in w */
+#ifdef HAS_SHADING_NORMALS
+    float3 shading = decodeOctahedral(hitPoints[i].shadingNormal);
+#else
+    float3 shading = normal;
+#endif
     /* Streams by (call, HitPoint), disjoint whatever the HitPoint count of each pass. */
     Rng rng = rngCreate(seed ^ 0xD1EC7UL, (sampleIndex << 32) + i);
     float3 irradiance = (float3)(0.0f);
@@ -50,7 +61,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             float u1, u2;
             lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
             float3 direction = sampleCone(toLight / distance, oneMinusCosMax, u1, u2);
-            float cosine = dot(direction, normal);
+            float cosine = receiverCosine(direction, normal, shading);
             if (cosine <= 0.0f) continue;
             float tLight = intersectSphere(light->position.xyz, radius, origin, direction, 0.0f, NO_HIT);
             if (tLight == NO_HIT) tLight = distance - radius; /* grazing the rim in float */
@@ -78,7 +89,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             float3 toPoint = target - point;
             float pointDistance2 = dot(toPoint, toPoint), pointDistance = sqrt(pointDistance2);
             float3 direction = toPoint / pointDistance;
-            float cosine = dot(direction, normal);
+            float cosine = receiverCosine(direction, normal, shading);
             float areaCosine = -dot(direction, area); /* cos' times A: the emitting side only */
             if (cosine <= 0.0f || areaCosine <= 0.0f) continue;
             /* The shadow ray stops short of the quad by its spawn offset: the quad itself is
@@ -98,7 +109,8 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
             /* A cosine-weighted direction: an unshadowed one gives pi L, times the response. */
             float u1, u2;
             lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
-            float3 direction = sampleCosineHemisphere(normal, u1, u2);
+            float3 direction = sampleCosineHemisphere(shading, u1, u2);
+            if (dot(direction, normal) <= 0.0f) continue; /* below the surface itself */
             if (traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT) continue;
             irradiance += light->radiance.xyz * (PI_F * hitPointResponse(hitPoints + i, materials, direction));
             continue;
@@ -108,7 +120,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         if (light->type == LIGHT_DIRECTIONAL) {
             /* E cos from the direction the light comes from, unless anything lies that way. */
             float3 towardLight = -light->edge1.xyz;
-            float cosine = dot(towardLight, normal);
+            float cosine = receiverCosine(towardLight, normal, shading);
             if (cosine <= 0.0f ||
                 traceRay(nodes, primitives, origin, towardLight, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT)
                 continue;
@@ -125,7 +137,7 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
         }
 #endif
         float3 direction = toLight / distance;
-        float cosine = dot(direction, normal);
+        float cosine = receiverCosine(direction, normal, shading);
         if (cosine <= 0.0f) continue;
         float3 shadowRay = light->position.xyz - origin;
         float shadowLength = length(shadowRay);

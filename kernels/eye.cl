@@ -129,6 +129,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         float3 point = hit.point, normal = hit.normal;
         int entering = dot(ray.direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
+        float3 shadingFacing = surfaceShadingSide(hit, entering, -ray.direction);
         float distance = ray.distance + t;
 
         if (materialHoldsHitPoints(material)) {
@@ -155,11 +156,13 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                 hitPoint->pixel = pixel;
                 hitPoint->state = pixel; /* the fixed eye pass's host gives each its own */
                 hitPoint->material = primitive->material;
+                hitPoint->shadingNormal = encodeOctahedral(shadingFacing);
             }
             continue;
         }
         if (ray.depth >= maxDepth) continue;
-        MaterialSample next = sampleMaterial(material, -ray.direction, facing, entering, &sampler);
+        MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, &sampler);
+        keepToTheSurfaceSides(&next, facing);
         EyeRay chosen, other;
         chosen.origin = point + (next.transmitted ? -facing : facing) * hit.offset;
         chosen.direction = next.direction;

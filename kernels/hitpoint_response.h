@@ -5,13 +5,19 @@
 #ifndef PPMCL_HITPOINT_RESPONSE_H
 #define PPMCL_HITPOINT_RESPONSE_H
 
+#include "shared/geometry.h"
 #include "shared/materials.h"
 #include "shared/types.h"
 
 inline float3 hitPointResponse(__global const HitPoint* hitPoint, __global const Material* materials, float3 incoming) {
 #ifdef HAS_CONDUCTOR
     if (hitPoint->outgoing.w > 0.0f)
+#ifdef HAS_SHADING_NORMALS
+        return materialResponse(materials + hitPoint->material, decodeOctahedral(hitPoint->shadingNormal), hitPoint->outgoing.xyz,
+                                incoming);
+#else
         return materialResponse(materials + hitPoint->material, hitPoint->normal.xyz, hitPoint->outgoing.xyz, incoming);
+#endif
 #endif
     return (float3)(1.0f);
 }

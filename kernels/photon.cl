@@ -33,6 +33,12 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
              * (a GGX evaluation at a glossy HitPoint) is computed for it. */
             if (distance2 > leafRadius2 || dot(hitPoints[i].normal.xyz, facing) <= NORMAL_COSINE_MIN) continue;
             float3 weight = hitPoints[i].weight.xyz * hitPointResponse(hitPoints + i, materials, -direction);
+#ifdef HAS_SHADING_NORMALS
+            /* The photons' density counts flux per area, cos with the geometric normal; the
+             * shading normal's cosine is what the HitPoint's BSDF weighs (Veach, 5.3). */
+            weight = weight * (fabs(dot(direction, decodeOctahedral(hitPoints[i].shadingNormal))) /
+                               fmax(fabs(dot(direction, hitPoints[i].normal.xyz)), 1e-4f));
+#endif
             updateHitPoint(states + hitPoints[i].state, distance2, flux * weight, radius2Table, tableSize,
                            scheduleA, scheduleB);
         }
@@ -68,6 +74,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         float3 point = hit.point, normal = hit.normal;
         int entering = dot(direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
+        float3 shadingFacing = surfaceShadingSide(hit, entering, -direction);
         if (materialHoldsHitPoints(material)) {
 #ifdef DIRECT_BY_RAYS
             /* Light straight from a light source is sampled by shadow rays instead. */
@@ -89,7 +96,13 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             continue;
         }
 #endif
-        MaterialSample next = sampleMaterial(material, -direction, facing, entering, &sampler);
+        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, &sampler);
+        keepToTheSurfaceSides(&next, facing);
+#ifdef HAS_SHADING_NORMALS
+        /* Light travels the other way than the eye's importance: Veach's adjoint BSDF for
+         * shading normals (thesis, 5.3), |wo.ns| |wi.ng| / (|wo.ng| |wi.ns|). */
+        next.weight = next.weight * adjointShadingFactor(-direction, next.direction, facing, shadingFacing);
+#endif
         /* Russian roulette where the photon has just been stored (so the flux never grows:
          * weights are at most 1); through mirrors and glass it keeps its path and is scaled,
          * since caustic photons are the scarce ones. */

@@ -1,5 +1,7 @@
 #include "device/kernel_options.h"
 
+#include <algorithm>
+
 #include "scene/emission_guide.h"
 
 
@@ -31,6 +33,8 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
+    add(std::any_of(scene.primitives.begin(), scene.primitives.end(), [](const Primitive& p) { return p.smooth != 0; }),
+        "HAS_SHADING_NORMALS", "a mesh has vertex normals (smooth shading)");
     add(scene.hasLight(LIGHT_SPOT), "HAS_SPOT_LIGHTS", "the scene has spot lights");
     add(scene.hasLight(LIGHT_DIRECTIONAL), "HAS_DIRECTIONAL_LIGHTS", "the scene has directional lights");
     add(scene.hasLight(LIGHT_ENVIRONMENT), "HAS_ENVIRONMENT", "the scene has an environment light (eye rays that leave the scene see it)");

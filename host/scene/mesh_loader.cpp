@@ -11,6 +11,7 @@
 
 #include "scene/scene_loader.h"
 #include "scene/transform.h"
+#include "kernels/shared/geometry.h"
 
 namespace ppmcl {
 namespace {
@@ -74,7 +75,7 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
 } // namespace
 
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
-              const glm::dmat4& toWorld) {
+              const glm::dmat4& toWorld, bool smoothShading) {
     auto fail = [&](const std::string& why) {
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
     };
@@ -86,11 +87,16 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
     tinyobj::ObjReader reader;
     if (!reader.ParseFromString(text, "", config)) fail("not a valid OBJ file: " + reader.Error());
     const auto& positions = reader.GetAttrib().vertices;
+    const auto& normals = reader.GetAttrib().normals;
+    // Normals are directions: they move by the inverse transpose of the placement.
+    glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(toWorld)));
     size_t added = 0, degenerate = 0;
     for (const auto& shape : reader.GetShapes()) {
         const auto& indices = shape.mesh.indices;
         for (size_t f = 0; f + 2 < indices.size(); f += 3) {
             glm::vec3 v[3];
+            glm::dvec3 n[3];
+            bool smooth = smoothShading;
             for (int k = 0; k < 3; ++k) {
                 int index = indices[f + k].vertex_index;
                 // In size_t: 3 * index overflows int for indices past 715 million (found by the fuzzer).
@@ -98,6 +104,17 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
                 if (index < 0 || first + 2 >= positions.size()) fail("a face refers to a missing vertex");
                 glm::dvec3 position(positions[first], positions[first + 1], positions[first + 2]);
                 v[k] = scene_file::roundToFloat(scene_file::transformPoint(toWorld, position));
+                // A vertex without a usable normal (none given, zero, not finite) leaves its face flat.
+                int normalIndex = indices[f + k].normal_index;
+                size_t firstNormal = 3 * size_t(normalIndex);
+                if (normalIndex < 0 || firstNormal + 2 >= normals.size()) {
+                    smooth = false;
+                    continue;
+                }
+                n[k] = normalMatrix * glm::dvec3(normals[firstNormal], normals[firstNormal + 1], normals[firstNormal + 2]);
+                double length = glm::length(n[k]);
+                if (!(length > 0 && std::isfinite(length))) smooth = false;
+                else n[k] /= length;
                 if (!(std::fmax(std::fabs(v[k].x), std::fmax(std::fabs(v[k].y), std::fabs(v[k].z))) <= kMaxCoordinate))
                     fail("a vertex lies beyond +-1e15 after scale, translate and transform (squared distances would overflow float)");
             }
@@ -110,6 +127,12 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
             p.a = float4{v[0].x, v[0].y, v[0].z, 0};
             p.edge1 = float4{e1.x, e1.y, e1.z, 0};
             p.edge2 = float4{e2.x, e2.y, e2.z, 0};
+            if (smooth) {
+                p.smooth = 1;
+                p.a.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[0].x, n[0].y, n[0].z)));
+                p.edge1.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[1].x, n[1].y, n[1].z)));
+                p.edge2.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[2].x, n[2].y, n[2].z)));
+            }
             scene.primitives.push_back(p);
             ++added;
         }

@@ -15,7 +15,8 @@ constexpr double kMaxCoordinate = 1e15;
 
 // Triangles of an OBJ mesh, each vertex mapped by toWorld (in double), appended to
 // scene.primitives. Throws SceneError naming meshField and the mesh file.
+// smoothShading: faces whose three vertices have normals ("vn") shade with them interpolated.
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField,
-              int material, const glm::dmat4& toWorld);
+              int material, const glm::dmat4& toWorld, bool smoothShading = true);
 
 } // namespace ppmcl

@@ -102,7 +102,7 @@ void parseQuad(const Field& s, Scene& scene, Primitive& p) {
 
 // "scale" then "translate" (the fields meshes had before transforms), then "transform".
 void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
-    s.requireObject({"type", "file", "material", "translate", "scale", "transform"});
+    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals"});
     if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
     glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
     glm::vec3 scale(1);
@@ -122,7 +122,13 @@ void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
     std::filesystem::path file = s["file"].string();
     if (file.empty()) s["file"].fail("the path of an OBJ file");
     if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
-    loadMesh(scene, file.string(), s.path(), p.material, placement);
+    // Mitsuba's name: true shades every face flat, whatever normals the file gives.
+    bool faceNormals = false;
+    if (s.has("face_normals")) {
+        if (!s["face_normals"].value().is_boolean()) s["face_normals"].fail("true or false");
+        faceNormals = s["face_normals"].value().get<bool>();
+    }
+    loadMesh(scene, file.string(), s.path(), p.material, placement, !faceNormals);
 }
 
 } // namespace

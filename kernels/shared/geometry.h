@@ -96,12 +96,62 @@ INLINE float parallelogramSpawnOffset(float3 anchor, float3 edge1, float3 edge2,
                 SPAWN_MIN_OFFSET);
 }
 
+/* Unit normals in 32 bits (octahedral, Cigolle et al. 2014, "A survey of efficient
+ * representations for independent unit vectors"): 16 bits per coordinate of the octahedron
+ * folded onto a square, about 5e-5 rad apart, so a smooth triangle carries its three vertex
+ * normals in the w components of its float4s without growing. */
+INLINE float octahedralSign(float x) { return x >= 0.0f ? 1.0f : -1.0f; }
+
+INLINE uint encodeOctahedral(float3 n) {
+    float l1 = fabs(n.x) + fabs(n.y) + fabs(n.z);
+    float x = n.x / l1, y = n.y / l1;
+    if (n.z < 0.0f) {
+        float folded = (1.0f - fabs(y)) * octahedralSign(x);
+        y = (1.0f - fabs(x)) * octahedralSign(y);
+        x = folded;
+    }
+    uint ux = (uint)(fmin(fmax(x * 0.5f + 0.5f, 0.0f), 1.0f) * 65535.0f + 0.5f);
+    uint uy = (uint)(fmin(fmax(y * 0.5f + 0.5f, 0.0f), 1.0f) * 65535.0f + 0.5f);
+    return ux | (uy << 16);
+}
+
+INLINE float3 decodeOctahedral(uint bits) {
+    float x = (float)(bits & 0xFFFFu) * (2.0f / 65535.0f) - 1.0f;
+    float y = (float)(bits >> 16) * (2.0f / 65535.0f) - 1.0f;
+    float z = 1.0f - fabs(x) - fabs(y);
+    float t = fmax(-z, 0.0f);
+    x += x >= 0.0f ? -t : t;
+    y += y >= 0.0f ? -t : t;
+    return normalize(MAKE_FLOAT3(x, y, z));
+}
+
+/* The shading normal at a point of a primitive: its vertex normals interpolated by the point's
+ * barycentric coordinates on a smooth triangle, else the geometric normal; turned to the
+ * geometric normal's side, so that inside and outside stay the geometry's. */
+INLINE float3 shadingNormal(GLOBAL const Primitive* primitive, float3 point, float3 geometric) {
+    if (!primitive->smooth) return geometric;
+    float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2), d = point - XYZ(primitive->a);
+    float d00 = dot(edge1, edge1), d01 = dot(edge1, edge2), d11 = dot(edge2, edge2);
+    float d20 = dot(d, edge1), d21 = dot(d, edge2), denominator = d00 * d11 - d01 * d01;
+    float u = denominator != 0.0f ? (d11 * d20 - d01 * d21) / denominator : 0.0f;
+    float v = denominator != 0.0f ? (d00 * d21 - d01 * d20) / denominator : 0.0f;
+    u = fmin(fmax(u, 0.0f), 1.0f);
+    v = fmin(fmax(v, 0.0f), 1.0f - u);
+    float3 n = decodeOctahedral(as_uint(primitive->a.w)) * (1.0f - u - v) + decodeOctahedral(as_uint(primitive->edge1.w)) * u +
+               decodeOctahedral(as_uint(primitive->edge2.w)) * v;
+    float length2 = dot(n, n);
+    if (!(length2 > 0.0f)) return geometric;
+    n = n * (1.0f / sqrt(length2));
+    return dot(n, geometric) < 0.0f ? -n : n;
+}
+
 /* Where a ray met a primitive, moved back onto its surface (the point origin + t direction
  * carries the error of t, which grows with the ray's length), with the outward geometric
  * normal and the spawn offset that clears the refined point's error. */
 typedef struct {
     float3 point;
-    float3 normal;
+    float3 normal;  /* geometric, outward */
+    float3 shading; /* shadingNormal: on the normal's side */
     float offset;
 } SurfaceHit;
 
@@ -116,6 +166,7 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
         hit.normal = distance > 0.0f ? fromCentre / distance : -direction;
         hit.point = anchor + hit.normal * radius;
         hit.offset = sphereSpawnOffset(anchor, radius, hit.point, hit.normal);
+        hit.shading = hit.normal;
         return hit;
     }
     float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2);
@@ -123,6 +174,7 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
     hit.normal = area / length(area);
     hit.point = point - hit.normal * dot(point - anchor, hit.normal);
     hit.offset = parallelogramSpawnOffset(anchor, edge1, edge2, hit.normal, hit.point);
+    hit.shading = shadingNormal(primitive, hit.point, hit.normal);
     return hit;
 }
 

@@ -14,6 +14,7 @@
 #ifndef PPMCL_MATERIALS_H
 #define PPMCL_MATERIALS_H
 
+#include "geometry.h"
 #include "microfacet.h"
 #include "optics.h"
 #include "types.h"
@@ -215,6 +216,34 @@ INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3
         break;
     }
     return noSample(wo); /* a type this kernel was built without: unreachable */
+}
+
+/* The shading normal on the side a ray arrives from (entering: the outside), falling back to
+ * the geometric one where the arriving direction is behind the shading normal (which a tilted
+ * vertex normal allows at grazing angles): materials sample about a normal they are above. */
+INLINE float3 surfaceShadingSide(SurfaceHit hit, int entering, float3 wo) {
+    float3 geometric = entering ? hit.normal : -hit.normal;
+#ifdef __OPENCL_VERSION__
+#ifndef HAS_SHADING_NORMALS
+    return geometric;
+#endif
+#endif
+    float3 shading = entering ? hit.shading : -hit.shading;
+    return dot(wo, shading) > 0.0f ? shading : geometric;
+}
+
+/* A direction sampled about a shading normal may leave on the wrong side of the surface
+ * itself (a reflection below it, a refraction above it): that sample carries nothing. */
+INLINE void keepToTheSurfaceSides(MaterialSample* s, float3 facing) {
+    if ((dot(s->direction, facing) > 0.0f) == (s->transmitted != 0)) s->weight = MAKE_FLOAT3(0.0f, 0.0f, 0.0f);
+    if ((dot(s->otherDirection, facing) > 0.0f) == (s->otherTransmitted != 0)) s->otherWeight = MAKE_FLOAT3(0.0f, 0.0f, 0.0f);
+}
+
+/* Veach's correction of a photon's weight for shading normals: |wo.ns| |wi.ng| / (|wo.ng| |wi.ns|),
+ * wo toward where it came from, wi where it goes; 1 where the two normals agree. */
+INLINE float adjointShadingFactor(float3 wo, float3 wi, float3 geometric, float3 shading) {
+    float denominator = fabs(dot(wo, geometric)) * fabs(dot(wi, shading));
+    return denominator > 0.0f ? fabs(dot(wo, shading)) * fabs(dot(wi, geometric)) / denominator : 0.0f;
 }
 
 /* Whether an eye path ends on this material with a HitPoint, where photons are gathered. */

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #define GLOBAL
 #define INLINE inline
@@ -51,6 +52,16 @@ inline float3 fmin(float3 a, float3 b) {
 }
 inline float3 fmax(float3 a, float3 b) {
     return MAKE_FLOAT3(std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z));
+}
+inline uint as_uint(float x) {
+    uint u;
+    std::memcpy(&u, &x, sizeof u);
+    return u;
+}
+inline float as_float(uint u) {
+    float x;
+    std::memcpy(&x, &u, sizeof x);
+    return x;
 }
 using std::acos;
 using std::cos;

@@ -34,7 +34,9 @@ typedef struct {
     int type;
     int material;
     int emitter; /* 0: emits nothing; else 1 + the index of its light (an emitting shape) */
-    int unused1;
+    /* 1: a triangle with vertex normals (smooth shading), octahedral-encoded in the bits of
+     * a.w, edge1.w and edge2.w (vertices 0, 1, 2: shared/geometry.h); 0: flat. */
+    int smooth;
 } Primitive;
 
 typedef struct {
@@ -131,7 +133,7 @@ typedef struct {
     int pixel;
     int state;
     int material; /* whose materialResponse weighs each photon (kernels/shared/materials.h) */
-    int unused1;
+    uint shadingNormal; /* octahedral (shared/geometry.h): the shading normal on the eye's side */
 } HitPoint;
 
 /* The progressive state of one HitPoint (fixed eye pass) or pixel (stochastic). Per-photon rule: count = photons accepted (k), and
