@@ -156,3 +156,29 @@ TEST(ShadingNormals, SmoothGlassMeshRefractsAsTheSphere) {
     EXPECT_LT(smooth, 1.5 * noise);
     EXPECT_GT(flat, 2 * smooth);
 }
+
+// A point light inside a smooth glass ball mesh (32 x 64 rings): as with the analytic ball
+// (tests/test_stability.cpp, Energy), everything it reflects leaves on the other side, so the
+// floor gets what it gets without the ball. Directions sampled about the shading normal that
+// would leave on the wrong side of a facet carry nothing: this bounds what that loses.
+// Measured: 0.9978 (flat shading of the same mesh: 1.0040).
+TEST(ShadingNormals, SmoothGlassMeshAroundTheLightLosesAlmostNothing) {
+    std::string written = writeSphereMesh(32);
+    json base = json::parse(R"({
+      "camera": {"eye": [0, 1.5, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 60, "width": 16, "height": 16},
+      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}, "glass": {"type": "glass", "ior": 1.5}},
+      "shapes": [{"type": "quad", "corner": [-10, 0, -10], "edge1": [0, 0, 20], "edge2": [20, 0, 0], "material": "floor"}],
+      "lights": [{"type": "point", "position": [0, 2, 0], "intensity": [10, 10, 10]}],
+      "render": {"photons": 4000000, "initial_radius": 0.2, "alpha": 0.8, "batch": 1000000, "max_depth": 32}})");
+    json withBall = base;
+    withBall["shapes"].push_back({{"type", "mesh"}, {"file", written}, {"scale", 0.3}, {"translate", {0, 2, 0}}, {"material", "glass"}});
+    auto sum = [](const json& scene) {
+        Image image = render(parseScene(scene.dump(), "energy.json"));
+        double total = 0;
+        for (float v : image.rgb) total += v;
+        return total;
+    };
+    double ratio = sum(withBall) / sum(base);
+    std::printf("with the smooth ball / without: %.5f\n", ratio);
+    EXPECT_NEAR(ratio, 1.0, 0.006);
+}
