@@ -133,7 +133,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         float distance = ray.distance + t;
 
         if (materialHoldsHitPoints(material)) {
-            float3 weight = ray.weight * hitPointWeight(material);
+            float3 weight = ray.weight * hitPointWeight(material, hit.u, hit.v);
 #ifndef STORE_ZERO_WEIGHT
             /* A black surface reflects nothing: its HitPoint would only slow the photon pass. */
             if (weight.x == 0.0f && weight.y == 0.0f && weight.z == 0.0f) continue;
@@ -161,7 +161,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             continue;
         }
         if (ray.depth >= maxDepth) continue;
-        MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, &sampler);
+        MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, hit.u, hit.v, &sampler);
         keepToTheSurfaceSides(&next, facing);
         EyeRay chosen, other;
         chosen.origin = point + (next.transmitted ? -facing : facing) * hit.offset;

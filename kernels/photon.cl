@@ -85,7 +85,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         }
 #ifdef HAS_BOUNCE_GUIDING
         if (materialIsLambertian(material)) {
-            float3 albedo = material->color.xyz;
+            float3 albedo = materialAlbedo(material, hit.u, hit.v);
             float survival = fmax(albedo.x, fmax(albedo.y, albedo.z));
             if (rngNextFloat(&sampler.rng) >= survival) return;
             float bounceWeight;
@@ -96,7 +96,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             continue;
         }
 #endif
-        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, &sampler);
+        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, hit.u, hit.v, &sampler);
         keepToTheSurfaceSides(&next, facing);
 #ifdef HAS_SHADING_NORMALS
         /* Light travels the other way than the eye's importance: Veach's adjoint BSDF for

@@ -51,10 +51,8 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 line(s.skips.refit, "kd-tree subtrees whose current radii cannot reach a photon (refit between batches)");
                 line(s.direct == DirectLight::Rays, "HitPoint queries at photons' first diffuse hits (direct light is by rays)");
                 line(!renderer.photonPassNeeded(), "the photon pass: direct light by rays and nothing that can bounce light");
-                bool black = std::any_of(scene.primitives.begin(), scene.primitives.end(), [&](const Primitive& p) {
-                    const Material& m = scene.materials[p.material];
-                    return m.type == MATERIAL_DIFFUSE && m.color.x == 0 && m.color.y == 0 && m.color.z == 0;
-                });
+                bool black = std::any_of(scene.primitives.begin(), scene.primitives.end(),
+                                         [&](const Primitive& p) { return isBlackDiffuse(scene.materials[p.material]); });
                 line(s.skips.zeroWeight && black, "HitPoints on black surfaces");
                 std::cout << "  " << (renderer.stats().hitPointsFacingAway > 0 ? "yes  " : "no   ")
                           << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway

@@ -31,6 +31,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasMaterial(MATERIAL_MIRROR), "HAS_MIRROR", "a shape is a mirror");
     add(scene.hasMaterial(MATERIAL_DIELECTRIC), "HAS_GLASS", "a shape is a dielectric (glass)");
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
+    add(scene.hasTexture(), "HAS_TEXTURES", "a diffuse albedo is a checkerboard (texture coordinates at every hit)");
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
     add(std::any_of(scene.primitives.begin(), scene.primitives.end(), [](const Primitive& p) { return p.smooth != 0; }),

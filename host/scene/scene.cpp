@@ -32,6 +32,14 @@ bool Scene::hasMaterial(int type) const {
     return std::any_of(primitives.begin(), primitives.end(),
                        [&](const Primitive& p) { return materials[p.material].type == type; });
 }
+bool Scene::hasTexture() const {
+    return std::any_of(primitives.begin(), primitives.end(),
+                       [&](const Primitive& p) { return materials[p.material].texture != TEXTURE_NONE; });
+}
+bool isBlackDiffuse(const Material& m) {
+    auto black = [](const float4& c) { return c.x == 0 && c.y == 0 && c.z == 0; };
+    return m.type == MATERIAL_DIFFUSE && black(m.color) && (m.texture == TEXTURE_NONE || black(m.color1));
+}
 bool Scene::hasLight(int type) const {
     return std::any_of(lights.begin(), lights.end(), [&](const Light& l) { return l.type == type; });
 }

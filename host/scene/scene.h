@@ -103,6 +103,8 @@ float4 sphereOf(const Sphere& s); // as a Light's sceneSphere: xyz centre, w rad
 // Directional and environment lights: from infinitely far, their photons start on a disc
 // covering the scene's bounding sphere (Light.sceneSphere), and they have no position.
 bool isDistantLight(const Light& l);
+// A diffuse material black at every point: its albedo, or both colours of its checkerboard.
+bool isBlackDiffuse(const Material& m);
 
 struct Scene {
     std::string path; // the file it came from, for messages
@@ -118,6 +120,7 @@ struct Scene {
 
     bool hasPrimitive(int type) const;
     bool hasMaterial(int type) const;
+    bool hasTexture() const; // a shape's material has a textured albedo (a checkerboard)
     bool hasLight(int type) const;
     bool hasAreaLight() const; // lights whose direct light needs several shadow samples (area lights, an environment)
     bool hasEmittingShape() const; // a sphere or quad of the scene that emits (Light::isShape)

@@ -351,6 +351,31 @@ void parseComplexIndex(const Field& m, Material& material) {
     }
 }
 
+// Beyond a million checks per unit of u, the checks' indices stop being exact in float.
+constexpr double kMaxCheckerboardScale = 1e6;
+
+// A diffuse albedo: 3 components, or {"checkerboard": {"color0", "color1", "scale"}} with
+// Mitsuba's defaults (0.4 and 0.2 grey) and 2 checks per unit of u and v (2 x 2 on a quad).
+void parseAlbedo(const Field& albedo, Material& material) {
+    if (!albedo.value().is_object()) {
+        material.color = toFloat4(albedo.color(1));
+        return;
+    }
+    albedo.requireObject({"checkerboard"});
+    if (!albedo.has("checkerboard")) albedo.failMissing("checkerboard", "an object with color0, color1 and scale");
+    Field checkerboard = albedo["checkerboard"];
+    checkerboard.requireObject({"color0", "color1", "scale"});
+    material.texture = TEXTURE_CHECKERBOARD;
+    material.color = toFloat4(checkerboard.has("color0") ? checkerboard["color0"].color(1) : glm::vec3(0.4f));
+    double scale = 2;
+    if (checkerboard.has("scale")) {
+        Field field = checkerboard["scale"];
+        scale = field.positive();
+        if (scale > kMaxCheckerboardScale) field.fail("a number in (0, 1e6]");
+    }
+    material.color1 = toFloat4(checkerboard.has("color1") ? checkerboard["color1"].color(1) : glm::vec3(0.2f), float(scale));
+}
+
 void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index) {
     if (!materials.value().is_object() || materials.value().empty())
         materials.fail("an object of named materials");
@@ -364,9 +389,9 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
         auto roughness = [&] { return m.has("roughness") ? float(m["roughness"].number(0, 1, false, false)) : 0.0f; };
         if (type == "diffuse") {
             m.requireObject({"type", "albedo"});
-            if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1]");
+            if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1], or {\"checkerboard\": {...}}");
             material.type = MATERIAL_DIFFUSE;
-            material.color = toFloat4(m["albedo"].color(1));
+            parseAlbedo(m["albedo"], material);
         } else if (type == "mirror") {
             m.requireObject({"type", "reflectance"});
             material.type = MATERIAL_MIRROR;

@@ -4,6 +4,7 @@
 #ifndef PPMCL_GEOMETRY_H
 #define PPMCL_GEOMETRY_H
 
+#include "optics.h"
 #include "types.h"
 
 #define NO_HIT 1e30f
@@ -125,18 +126,35 @@ INLINE float3 decodeOctahedral(uint bits) {
     return normalize(MAKE_FLOAT3(x, y, z));
 }
 
+/* The parameters (u, v) of a point on the plane of a quad or triangle, point = corner +
+ * u edge1 + v edge2 (a triangle's barycentric coordinates of vertices 1 and 2), by least
+ * squares on the two edges, clamped to [0, 1]: the point's rounding may leave it a little off. */
+INLINE void parallelogramCoordinates(GLOBAL const Primitive* primitive, float3 point, float* u, float* v) {
+    float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2), d = point - XYZ(primitive->a);
+    float d00 = dot(edge1, edge1), d01 = dot(edge1, edge2), d11 = dot(edge2, edge2);
+    float d20 = dot(d, edge1), d21 = dot(d, edge2), denominator = d00 * d11 - d01 * d01;
+    *u = denominator != 0.0f ? fmin(fmax((d11 * d20 - d01 * d21) / denominator, 0.0f), 1.0f) : 0.0f;
+    *v = denominator != 0.0f ? fmin(fmax((d00 * d21 - d01 * d20) / denominator, 0.0f), 1.0f) : 0.0f;
+}
+
+/* A sphere's texture coordinates at the unit vector from its centre, in world axes (spheres
+ * carry no rotation): u = phi / (2 pi), phi = atan2(z, x) in [0, 2 pi) about +y from +x
+ * toward +z; v = theta / pi, theta the angle from +y. */
+INLINE void sphereCoordinates(float3 normal, float* u, float* v) {
+    float phi = atan2(normal.z, normal.x);
+    if (phi < 0.0f) phi += 2.0f * PI_F;
+    *u = fmin(phi * (0.5f / PI_F), 1.0f);
+    *v = acos(fmin(fmax(normal.y, -1.0f), 1.0f)) * (1.0f / PI_F);
+}
+
 /* The shading normal at a point of a primitive: its vertex normals interpolated by the point's
  * barycentric coordinates on a smooth triangle, else the geometric normal; turned to the
  * geometric normal's side, so that inside and outside stay the geometry's. */
 INLINE float3 shadingNormal(GLOBAL const Primitive* primitive, float3 point, float3 geometric) {
     if (!primitive->smooth) return geometric;
-    float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2), d = point - XYZ(primitive->a);
-    float d00 = dot(edge1, edge1), d01 = dot(edge1, edge2), d11 = dot(edge2, edge2);
-    float d20 = dot(d, edge1), d21 = dot(d, edge2), denominator = d00 * d11 - d01 * d01;
-    float u = denominator != 0.0f ? (d11 * d20 - d01 * d21) / denominator : 0.0f;
-    float v = denominator != 0.0f ? (d00 * d21 - d01 * d20) / denominator : 0.0f;
-    u = fmin(fmax(u, 0.0f), 1.0f);
-    v = fmin(fmax(v, 0.0f), 1.0f - u);
+    float u, v;
+    parallelogramCoordinates(primitive, point, &u, &v);
+    v = fmin(v, 1.0f - u);
     float3 n = decodeOctahedral(as_uint(primitive->a.w)) * (1.0f - u - v) + decodeOctahedral(as_uint(primitive->edge1.w)) * u +
                decodeOctahedral(as_uint(primitive->edge2.w)) * v;
     float length2 = dot(n, n);
@@ -153,6 +171,9 @@ typedef struct {
     float3 normal;  /* geometric, outward */
     float3 shading; /* shadingNormal: on the normal's side */
     float offset;
+    /* Texture coordinates (parallelogramCoordinates, sphereCoordinates), computed where a
+     * kernel has textures (HAS_TEXTURES; the host always), else 0. */
+    float u, v;
 } SurfaceHit;
 
 INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
@@ -167,6 +188,10 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
         hit.point = anchor + hit.normal * radius;
         hit.offset = sphereSpawnOffset(anchor, radius, hit.point, hit.normal);
         hit.shading = hit.normal;
+        hit.u = hit.v = 0.0f;
+#if !defined(__OPENCL_VERSION__) || defined(HAS_TEXTURES)
+        sphereCoordinates(hit.normal, &hit.u, &hit.v);
+#endif
         return hit;
     }
     float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2);
@@ -175,6 +200,10 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
     hit.point = point - hit.normal * dot(point - anchor, hit.normal);
     hit.offset = parallelogramSpawnOffset(anchor, edge1, edge2, hit.normal, hit.point);
     hit.shading = shadingNormal(primitive, hit.point, hit.normal);
+    hit.u = hit.v = 0.0f;
+#if !defined(__OPENCL_VERSION__) || defined(HAS_TEXTURES)
+    parallelogramCoordinates(primitive, hit.point, &hit.u, &hit.v);
+#endif
     return hit;
 }
 

@@ -183,16 +183,39 @@ INLINE MaterialSample sampleConductorMaterial(GLOBAL const Material* m, float3 w
     return s;
 }
 
-/* The next direction at a surface, with the numbers it needs from the path's sampler. A kernel holds
+/* floor(x scale) for float x and scale, as if their product were exact: the rounded product
+ * reaches an integer n from just below it, which the exact residual (fma) corrects, so a
+ * check's boundary lies where u = n / scale exactly, as in a double computation. */
+INLINE float checkIndex(float x, float scale) {
+    float product = x * scale, index = floor(product);
+    return index == product && fma(x, scale, -index) < 0.0f ? index - 1.0f : index;
+}
+
+/* A diffuse surface's albedo at texture coordinates (u, v): the colour, or a checkerboard's
+ * (Mitsuba's): color where floor(u scale) + floor(v scale) is even, color1 where it is odd.
+ * Kernels without textures (HAS_TEXTURES) read the colour alone. */
+INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v) {
+#if !defined(__OPENCL_VERSION__) || defined(HAS_TEXTURES)
+    if (m->texture == TEXTURE_CHECKERBOARD) {
+        float scale = m->color1.w;
+        int parity = ((int)checkIndex(u, scale) + (int)checkIndex(v, scale)) & 1;
+        return parity ? XYZ(m->color1) : XYZ(m->color);
+    }
+#endif
+    return XYZ(m->color);
+}
+
+/* The next direction at a surface (texture coordinates u, v), with the numbers it needs from
+ * the path's sampler. A kernel holds
  * the cases of the types its scene has (HAS_MIRROR, HAS_CONDUCTOR, HAS_GLASS; the host
  * compiles all), so a scene without glass carries no dielectric code. */
-INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3 facing, int entering,
+INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3 facing, int entering, float u, float v,
                                      PathSampler* sampler) {
     switch ((MaterialType)m->type) {
     case MATERIAL_DIFFUSE: {
         float u1 = nextDecision(sampler), u2 = nextDecision(sampler);
         MaterialSample s = noSample(sampleCosineHemisphere(facing, u1, u2));
-        s.weight = XYZ(m->color);
+        s.weight = materialAlbedo(m, u, v);
         return s;
     }
     case MATERIAL_MIRROR: {
@@ -265,10 +288,10 @@ INLINE int materialHoldsHitPoints(GLOBAL const Material* m) {
 INLINE int materialIsLambertian(GLOBAL const Material* m) { return m->type == MATERIAL_DIFFUSE; }
 
 /* The part of a HitPoint's weight that does not depend on where light comes from: albedo / pi
- * on a diffuse surface; the colour of a glossy conductor, whose lobe and Fresnel term
- * materialResponse gives per direction. */
-INLINE float3 hitPointWeight(GLOBAL const Material* m) {
-    return m->type == MATERIAL_DIFFUSE ? XYZ(m->color) * (1.0f / PI_F) : XYZ(m->color);
+ * on a diffuse surface (at the hit's texture coordinates u, v); the colour of a glossy
+ * conductor, whose lobe and Fresnel term materialResponse gives per direction. */
+INLINE float3 hitPointWeight(GLOBAL const Material* m, float u, float v) {
+    return m->type == MATERIAL_DIFFUSE ? materialAlbedo(m, u, v) * (1.0f / PI_F) : XYZ(m->color);
 }
 
 /* What a HitPoint with this material returns toward wo of light arriving from wi (a unit

@@ -64,10 +64,13 @@ inline float as_float(uint u) {
     return x;
 }
 using std::acos;
+using std::atan2;
 using std::cos;
 using std::erf;
 using std::exp;
 using std::fabs;
+using std::floor;
+using std::fma;
 using std::fmax;
 using std::fmin;
 using std::log;

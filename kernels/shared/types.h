@@ -20,6 +20,11 @@ typedef enum {
     MATERIAL_CONDUCTOR = 3  /* rough metal: GGX microfacets (shared/microfacet.h) */
 } MaterialType;
 
+/* Textures of a diffuse albedo (Material.texture): none (the colour), or a checkerboard over
+ * the surface's (u, v) (materialAlbedo, kernels/shared/materials.h). */
+#define TEXTURE_NONE 0
+#define TEXTURE_CHECKERBOARD 1
+
 #define LIGHT_POINT 0
 #define LIGHT_SPHERE 1 /* a sphere light (lights[]), or an emitting sphere shape (isShape) */
 #define LIGHT_QUAD 2 /* an emitting quad shape: area light on the side edge1 x edge2 faces */
@@ -45,10 +50,13 @@ typedef struct {
      * where eta.w = 1 (a named metal); eta.w = 0: no Fresnel term, the colour is the reflectance. */
     float4 eta;
     float4 k;
+    /* A checkerboard (texture TEXTURE_CHECKERBOARD): the albedo of its odd checks (color holds
+     * the even ones'); w = its scale, the checks per unit of u and of v. */
+    float4 color1;
     int type; /* a MaterialType */
     float ior; /* dielectric: inside over outside */
     float roughness; /* conductor, dielectric: the GGX alpha; 0 is smooth */
-    int unused1;
+    int texture; /* diffuse: TEXTURE_NONE or TEXTURE_CHECKERBOARD */
 } Material;
 
 typedef struct {
