@@ -222,14 +222,15 @@ TEST(Textures, CheckerboardFloorByPhotonsOnAverage) {
     EXPECT_NEAR(sum / expectedSum, 1.0, 0.03);
 }
 
-// A checkered ball (red and blue checks, scale 4) lit from the camera: every pixel finite,
-// and where a pixel's centre ray meets the ball away from a boundary, its colour is the
-// check the spherical (u, v) of that point, computed in double, names.
+// A checkered ball (red and blue checks) lit from the camera: every pixel finite, and where a
+// pixel's centre ray meets the ball away from a boundary, its colour is the check that the
+// spherical (u, v) of that point, computed in double, names. Scale 6: an even scale tells
+// u from 1 - u and v from 1 - v, and one not a multiple of 4 tells phi from pi / 2 - phi.
 TEST(Textures, CheckerboardSphereShowsBothColours) {
     json scene = json::parse(R"({
       "camera": {"eye": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_y": 35, "width": 32, "height": 32},
       "materials": {"ball": {"type": "diffuse",
-                             "albedo": {"checkerboard": {"color0": [0.9, 0.1, 0.1], "color1": [0.1, 0.1, 0.9], "scale": 4}}}},
+                             "albedo": {"checkerboard": {"color0": [0.9, 0.1, 0.1], "color1": [0.1, 0.1, 0.9], "scale": 6}}}},
       "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "ball"}],
       "lights": [{"type": "point", "position": [0.5, 1, 4], "intensity": [10, 10, 10]}],
       "render": {"photons": 10000, "eye": "fixed", "direct": "rays"}})");
@@ -251,9 +252,9 @@ TEST(Textures, CheckerboardSphereShowsBothColours) {
             double phi = std::atan2(n[2], n[0]);
             if (phi < 0) phi += 2 * M_PI;
             double u = phi / (2 * M_PI), v = std::acos(n[1]) / M_PI;
-            if (toBoundary(u, 4) < 0.01 || toBoundary(v, 4) < 0.01) continue;
+            if (toBoundary(u, 6) < 0.01 || toBoundary(v, 6) < 0.01) continue;
             if (p[0] + p[2] == 0) continue; // turned away from the light
-            bool expectRed = checkerboard(u, v, 4, 1, 0) == 1;
+            bool expectRed = checkerboard(u, v, 6, 1, 0) == 1;
             bool isRed = p[0] > p[2];
             ++compared;
             wrong += expectRed != isRed;
