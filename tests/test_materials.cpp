@@ -381,3 +381,29 @@ TEST(Materials, ConductorFresnelMatchesTheComplexAmplitudes) {
     EXPECT_NEAR(fresnelConductorChannel(1, 0.143f, 3.983f), (0.857 * 0.857 + 3.983 * 3.983) / (1.143 * 1.143 + 3.983 * 3.983), 1e-6);
     EXPECT_NEAR(fresnelConductorChannel(0, 0.143f, 3.983f), 1.0, 1e-6);
 }
+
+// A named metal's reflectance is its colour times the Fresnel term of its index; without one,
+// the colour alone at every angle (what roughness 0 "mirror" and constant conductors keep).
+TEST(Materials, ConductorReflectanceUsesTheMetalsIndex) {
+    Material gold{};
+    gold.type = MATERIAL_CONDUCTOR;
+    gold.color = float4{0.9f, 0.8f, 0.7f, 0};
+    gold.eta = float4{0.143119f, 0.374957f, 1.44248f, 1};
+    gold.k = float4{3.98316f, 2.38572f, 1.60322f, 0};
+    for (double cosine : {1.0, 0.7, 0.3, 0.05}) {
+        float3 r = conductorReflectance(&gold, float(cosine));
+        EXPECT_NEAR(r.x, 0.9 * fresnelConductorChannel(float(cosine), gold.eta.x, gold.k.x), 1e-6) << cosine;
+        EXPECT_NEAR(r.z, 0.7 * fresnelConductorChannel(float(cosine), gold.eta.z, gold.k.z), 1e-6) << cosine;
+    }
+    // Gold at normal incidence: ((n - 1)^2 + k^2) / ((n + 1)^2 + k^2) per channel, red above blue.
+    float3 normal = conductorReflectance(&gold, 1.0f);
+    EXPECT_NEAR(normal.x / 0.9, (0.856881 * 0.856881 + 3.98316 * 3.98316) / (1.143119 * 1.143119 + 3.98316 * 3.98316), 1e-5);
+    EXPECT_GT(normal.x / 0.9, normal.z / 0.7 + 0.3);
+    Material plain = gold;
+    plain.eta.w = 0;
+    for (double cosine : {1.0, 0.3, 0.01}) {
+        float3 r = conductorReflectance(&plain, float(cosine));
+        EXPECT_EQ(r.x, 0.9f);
+        EXPECT_EQ(r.y, 0.8f);
+    }
+}

@@ -153,9 +153,9 @@ INLINE MaterialSample sampleRoughDielectric(GLOBAL const Material* m, float3 wo,
     float eta = entering ? 1.0f / m->ior : m->ior;
     float cosIncident = dot(localWo, normal), cosTransmitted;
     if (cosIncident <= 0.0f) return s;
-    float reflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
+    float microfacetReflectance = fresnelDielectric(cosIncident, eta, &cosTransmitted);
     float3 localWi;
-    if (u0 < reflectance) {
+    if (u0 < microfacetReflectance) {
         localWi = reflectDirection(-localWo, normal);
         if (localWi.z <= 0.0f) return s;
         s.weight = MAKE_FLOAT3(1.0f, 1.0f, 1.0f) * visibleNormalWeight(localWo, localWi, m->roughness);
