@@ -18,7 +18,7 @@
 /* The spot's falloff for a direction at cos theta = cosine from its axis. */
 INLINE float spotFalloff(GLOBAL const Light* light, float cosine) {
     float cutoff = light->edge2.x, beam = light->edge2.y;
-    if (cosine <= light->edge1.w) return 0.0f;
+    if (cosine <= light->edge1.w) return 0.0f; /* beyond the cutoff (the ramp below is 0 there too): no acos */
     float angle = acos(fmin(cosine, 1.0f));
     if (angle <= beam) return 1.0f;
     return fmax(0.0f, (cutoff - angle) / fmax(cutoff - beam, 1e-7f));
