@@ -11,8 +11,9 @@
 #include "shared/materials.h"
 #include "shared/optics.h"
 
-/* HitPoints receive only photons arriving on their side of the surface. */
-#define NORMAL_COSINE_MIN 1e-3f
+/* HitPoints receive only photons that land on a surface facing their way, within 60 degrees:
+ * not those on the other side, nor those on another wall that meets theirs at an edge. */
+#define NORMAL_COSINE_MIN 0.5f
 
 inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux,
                           __global const HitPoint* hitPoints, __global HitPointState* states,

@@ -181,6 +181,46 @@ INSTANTIATE_TEST_SUITE_P(Rules, SppmEstimator,
                                     (info.param.counting == CountingRule::Unit ? "Unit" : "Alpha");
                          });
 
+// Photons count at a HitPoint only from surfaces facing its way: at the edge where two walls
+// meet, a photon on the other wall within the radius must not count, however slightly that wall
+// tilts toward this one's side (the measured Cornell box's red wall: cos 0.0117 with the back
+// wall and the floor, which a same-side test alone let through: +6 % along that edge against
+// Mitsuba, -6.6 % with this test, as at the other edges; docs/benchmarks.md).
+TEST(SppmDeposit, PhotonsOnAWallMeetingTheSurfaceDoNotCount) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");
+    cl::Kernel refitLeaves(program, "refitLeaves"), refitLevel(program, "refitLevel"), deposit(program, "depositEach");
+    RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.7, CountingRule::Unit);
+    cl::Buffer table = buffer(schedule.radius2);
+    cl_uint tableSize = cl_uint(schedule.radius2.size());
+    Material diffuse{};
+    diffuse.type = MATERIAL_DIFFUSE;
+    HitPoint h{};
+    h.position = f4(0, 0, 0);
+    h.normal = f4(0, 1, 0);
+    h.weight = f4(1, 1, 1);
+    std::vector<HitPoint> hitPoints = {h};
+    // Photons 1 cm off, each arriving on a surface with its own facing normal.
+    const std::vector<float4> facings = {f4(0, 1, 0), f4(0.3, 0.954, 0), f4(-0.99992, 0.0117, -0.0057), f4(0.70, 0.714, 0)};
+    const std::vector<int> expectedCounts = {1, 1, 0, 1};
+    for (size_t k = 0; k < facings.size(); ++k) {
+        std::vector<HitPointState> states = {perPhotonState(0.01f)};
+        cl::Buffer stateBuffer = buffer(states);
+        HitPointTree tree = buildHitPointTree(hitPoints);
+        cl::Buffer nodes = buffer(tree.nodes), hitPointBuffer = buffer(hitPoints);
+        cl::Buffer maxRadius2(context().context(), CL_MEM_READ_WRITE, tree.nodes.size() * sizeof(float));
+        run(refitLeaves, tree.leafCount(), nodes, maxRadius2, cl_int(tree.firstLeaf()), cl_int(tree.leafCount()), hitPointBuffer,
+            stateBuffer, table, tableSize, schedule.a, schedule.b);
+        for (int level = tree.depth - 1; level >= 0; --level)
+            run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
+        run(deposit, 1, buffer(std::vector<float4>{f4(0.01, 0, 0)}), buffer(std::vector<float4>{facings[k]}),
+            buffer(std::vector<float4>{f4(0, -1, 0)}), buffer(std::vector<float4>{f4(1, 1, 1)}), cl_uint(1), hitPointBuffer,
+            stateBuffer, buffer(std::vector<Material>(1, diffuse)), nodes, maxRadius2, cl_int(tree.firstLeaf()), table, tableSize,
+            schedule.a, schedule.b);
+        states = read<HitPointState>(stateBuffer, 1);
+        EXPECT_EQ(int(states[0].count), expectedCounts[k]) << "facing " << facings[k].x << " " << facings[k].y << " " << facings[k].z;
+    }
+}
+
 // ---- Renders ------------------------------------------------------------------------------
 
 Scene sceneFrom(const std::string& text) { return parseScene(text, "sppm.json"); }
