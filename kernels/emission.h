@@ -50,6 +50,21 @@ inline int insideCone(__global const EmissionCone* cone, __global const Light* l
     return dot(d, cone->axis.xyz) >= cone->cosMax;
 }
 
+/* A Lambertian emitter's direction from `surface` (sphere and quad lights, emitting shapes):
+ * cosine-weighted, guided toward specular shapes as a diffuse bounce is; the flux takes the
+ * guided strategy's weight (0 for a cone direction into the light: the photon carries nothing). */
+inline float3 lambertianEmission(float3 surface, float3 normal, __global const float4* specularSpheres, int specularSphereCount,
+                                 float causticBoost, Rng* rng, float3* flux) {
+#ifdef HAS_BOUNCE_GUIDING
+    float weight;
+    float3 direction = guidedBounce(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, &weight);
+    *flux *= weight;
+    return direction;
+#else
+    return sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
+#endif
+}
+
 inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        Rng* rng, float3* origin, float3* direction, float3* flux) {
@@ -68,13 +83,7 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
         float3 normal = sampleUniformSphere(u1, u2);
         float3 surface = light->position.xyz + normal * light->position.w;
         *origin = surface + normal * sphereSpawnOffset(light->position.xyz, light->position.w, surface, normal);
-#ifdef HAS_BOUNCE_GUIDING
-        float weight;
-        *direction = guidedBounce(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, &weight);
-        *flux *= weight; /* 0 for a cone direction into the light: the photon carries nothing */
-#else
-        *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
-#endif
+        *direction = lambertianEmission(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, flux);
         return;
     }
 #endif
@@ -86,13 +95,7 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
         float3 normal = area / length(area);
         float3 surface = light->position.xyz + edge1 * u1 + edge2 * u2;
         *origin = surface + normal * parallelogramSpawnOffset(light->position.xyz, edge1, edge2, normal, surface);
-#ifdef HAS_BOUNCE_GUIDING
-        float weight;
-        *direction = guidedBounce(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, &weight);
-        *flux *= weight;
-#else
-        *direction = sampleCosineHemisphere(normal, rngNextFloat(rng), rngNextFloat(rng));
-#endif
+        *direction = lambertianEmission(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, flux);
         return;
     }
 #endif

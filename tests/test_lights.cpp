@@ -525,3 +525,21 @@ TEST(EnvironmentLights, ADiffuseBallInAConstantSkyIsAWhiteFurnace) {
     EXPECT_GT(sky, 200);
     EXPECT_NEAR(sum / ball, 1.0, 0.03);
 }
+
+// A directional or environment light's power is its irradiance (or 4 pi radiance) over the
+// disc covering the scene: beyond float's range it is refused, naming the field (it made a
+// NaN image: 1e36 W/m^2 over a 200 m floor).
+TEST(DirectionalLights, PowerBeyondFloatsRangeIsRefused) {
+    for (const char* light : {R"({"type": "directional", "direction": [0, -1, 0], "irradiance": [1e36, 1, 1]})",
+                              R"({"type": "environment", "radiance": [1e36, 1, 1]})"}) {
+        json scene = floorUnder(json::parse(light), "rays", "fixed");
+        scene["shapes"][0] = json::parse(R"({"type": "quad", "corner": [-100, 0, -100], "edge1": [0, 0, 200], "edge2": [200, 0, 0], "material": "floor"})");
+        try {
+            parseScene(scene.dump(), "distant.json");
+            ADD_FAILURE() << light << " must be refused";
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("lights[0]."), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("must stay below 1e+37 W"), std::string::npos) << e.what();
+        }
+    }
+}

@@ -10,6 +10,20 @@
 namespace ppmcl::scene_file {
 namespace {
 
+// A distant light's power, E (directional) or L 4 pi (environment) times the disc pi R^2 over
+// the scene's bounding sphere (finalizeScene sets it), must stay within float's safe range.
+void requireDistantPower(const Field& field, glm::vec3 value, double perArea, const Scene& scene) {
+    double radius = geometryBoundingSphere(scene.primitives).radius;
+    double scale = perArea * M_PI * radius * radius;
+    double largest = std::max({value.x, value.y, value.z});
+    if (largest * scale > kMaxPower) {
+        std::ostringstream why;
+        why << "components of at most " << kMaxPower / scale << " for this scene (its power over the disc covering the scene, radius "
+            << radius << ", must stay below " << kMaxPower << " W)";
+        field.fail(why.str());
+    }
+}
+
 const char* const kLightTypes = "\"point\", \"spot\", \"sphere\", \"directional\" or \"environment\"";
 
 // A unit direction from "direction" (a vector) or "look_at" (a point other than `from`).
@@ -50,10 +64,11 @@ void parseSpot(const Field& l, Light& light) {
 // Irradiance E on a plane facing the light, along "direction" (the way light travels). Its
 // power, E pi R^2 over the disc that covers the scene, is set once the scene is known
 // (finalizeScene); here it only needs to be non-zero where E is.
-void parseDirectional(const Field& l, Light& light) {
+void parseDirectional(const Field& l, Light& light, const Scene& scene) {
     l.requireObject({"type", "direction", "irradiance"});
     if (!l.has("irradiance")) l.failMissing("irradiance", "3 components >= 0 (W/m^2)");
     glm::vec3 irradiance = l["irradiance"].color(kMaxPower);
+    requireDistantPower(l["irradiance"], irradiance, 1, scene);
     light.type = LIGHT_DIRECTIONAL;
     light.edge1 = toFloat4(aim(l, glm::vec3(0), false));
     light.radiance = toFloat4(irradiance);
@@ -69,7 +84,9 @@ void parseEnvironment(const Field& l, Light& light, const Scene& scene) {
     for (const Light& other : scene.lights)
         if (other.type == LIGHT_ENVIRONMENT) l.fail("at most one environment light (this is the second)");
     light.type = LIGHT_ENVIRONMENT;
-    light.radiance = toFloat4(l["radiance"].color(kMaxPower));
+    glm::vec3 radiance = l["radiance"].color(kMaxPower);
+    requireDistantPower(l["radiance"], radiance, 4 * M_PI, scene);
+    light.radiance = toFloat4(radiance);
     light.power = light.radiance;
 }
 
@@ -99,7 +116,7 @@ void parseLights(const Field& lights, Scene& scene) {
         } else if (type == "spot") {
             parseSpot(l, light);
         } else if (type == "directional") {
-            parseDirectional(l, light);
+            parseDirectional(l, light, scene);
         } else if (type == "environment") {
             parseEnvironment(l, light, scene);
         } else if (type == "sphere") {
