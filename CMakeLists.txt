@@ -48,6 +48,7 @@ add_library(ppmcl_scene STATIC
   host/scene/scene_loader.cpp
   host/scene/shape_loader.cpp
   host/scene/light_loader.cpp
+  host/scene/material_loader.cpp
   host/scene/transform.cpp
   host/scene/mesh_loader.cpp
   host/scene/settings_table.cpp

@@ -1,5 +1,5 @@
 /* Direct light by shadow rays at the HitPoints (--direct rays): point, spot and directional
- * lights exactly, sphere and quad lights by one sample per call. Adds the radiance toward the eye
+ * lights exactly, sphere, quad and mesh lights and the environment by one sample per call. Adds the radiance toward the eye
  * (the HitPoint's weight times irradiance E) into directSum of its statistics, which no other
  * HitPoint of the same pass shares; the host divides by the number of calls. */
 #include "hitpoint_response.h"
@@ -29,7 +29,7 @@ inline float receiverCosine(float3 direction, float3 geometric, float3 shading) 
 }
 
 __kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Material* materials,
-                          __global const Light* lights, int lightCount,
+                          __global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
                           __global const HitPoint* hitPoints, uint hitPointCount,
                           __global float4* directSum, ulong seed, ulong sampleIndex) {
     uint i = get_global_id(0);
@@ -101,6 +101,32 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
                 traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, stop, 1, &unusedPrimitive) != NO_HIT)
                 continue;
             irradiance += light->radiance.xyz * (cosine * areaCosine / pointDistance2 * hitPointResponse(hitPoints + i, materials, direction));
+            continue;
+        }
+#endif
+#ifdef HAS_MESH_LIGHTS
+        if (light->type == LIGHT_MESH) {
+            /* A point uniform by area over the whole mesh (density 1 / A): E += L cos cos' A / d^2. */
+            float u1, u2;
+            lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
+            __global const EmitterTriangle* triangle = emitterTriangles + chooseEmitterTriangle(emitterTriangles, light, &u1);
+            float3 corner = triangle->corner.xyz, edge1 = triangle->edge1.xyz, edge2 = triangle->edge2.xyz;
+            float3 area = cross(edge1, edge2), emitting = area / length(area);
+            float3 target = sampleTriangle(corner, edge1, edge2, u1, u2);
+            float3 toPoint = target - point;
+            float pointDistance2 = dot(toPoint, toPoint), pointDistance = sqrt(pointDistance2);
+            float3 direction = toPoint / pointDistance;
+            float cosine = receiverCosine(direction, normal, shading);
+            float lightCosine = -dot(direction, emitting); /* the emitting side only */
+            if (cosine <= 0.0f || lightCosine <= 0.0f) continue;
+            float3 shadowRay = target - origin;
+            float shadowLength = length(shadowRay);
+            float stop = shadowLength - parallelogramSpawnOffset(corner, edge1, edge2, emitting, target);
+            if (stop <= 0.0f ||
+                traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, stop, 1, &unusedPrimitive) != NO_HIT)
+                continue;
+            irradiance += light->radiance.xyz * (cosine * lightCosine * light->position.w / pointDistance2 *
+                                                 hitPointResponse(hitPoints + i, materials, direction));
             continue;
         }
 #endif

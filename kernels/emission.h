@@ -65,7 +65,8 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 #endif
 }
 
-inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmissionCone* cones,
+inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
+                       __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        Rng* rng, float3* origin, float3* direction, float3* flux) {
     float choice = rngNextFloat(rng);
@@ -95,6 +96,19 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
         float3 normal = area / length(area);
         float3 surface = light->position.xyz + edge1 * u1 + edge2 * u2;
         *origin = surface + normal * parallelogramSpawnOffset(light->position.xyz, edge1, edge2, normal, surface);
+        *direction = lambertianEmission(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, flux);
+        return;
+    }
+#endif
+#ifdef HAS_MESH_LIGHTS
+    if (light->type == LIGHT_MESH) {
+        /* A triangle by area, a uniform point on it, a cosine-weighted direction on its
+         * emitting side: the mesh is one Lambertian emitter. */
+        __global const EmitterTriangle* triangle = emitterTriangles + chooseEmitterTriangle(emitterTriangles, light, &u1);
+        float3 corner = triangle->corner.xyz, edge1 = triangle->edge1.xyz, edge2 = triangle->edge2.xyz;
+        float3 area = cross(edge1, edge2), normal = area / length(area);
+        float3 surface = sampleTriangle(corner, edge1, edge2, u1, u2);
+        *origin = surface + normal * parallelogramSpawnOffset(corner, edge1, edge2, normal, surface);
         *direction = lambertianEmission(surface, normal, specularSpheres, specularSphereCount, causticBoost, rng, flux);
         return;
     }

@@ -134,6 +134,42 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
 
         if (materialHoldsHitPoints(material)) {
             float3 weight = ray.weight * hitPointWeight(material, hit.u, hit.v);
+            float coat = hitPointCoatReflectance(material, -ray.direction, shadingFacing);
+            if (coat > 0.0f) {
+                /* A coat mirrors part of the path before the HitPoint takes the rest. */
+                EyeRay mirrored;
+                mirrored.origin = point + facing * hit.offset;
+                mirrored.direction = reflectDirection(ray.direction, shadingFacing);
+                mirrored.weight = ray.weight * material->coat.xyz;
+                if (dot(mirrored.direction, facing) <= 0.0f) mirrored.weight = (float3)(0.0f); /* below the surface */
+                mirrored.depth = ray.depth + 1;
+                mirrored.distance = distance;
+                int followed = ray.depth < maxDepth;
+#ifdef EYE_STOCHASTIC
+                /* One of the two, chosen with the coat's probability; the first segment of
+                 * the mirrored one is looked along either way, for emission (EyeRay.emissionScale). */
+                if (nextDecision(&sampler) < coat) {
+                    mirrored.emissionScale = coat;
+                    if (followed) pushEyeRay(stack, &stackSize, mirrored);
+                    continue;
+                }
+#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT)
+                if (followed) {
+                    int unusedPrimitive;
+                    float3 mirroredLight;
+                    traceEyeRay(primitives, nodes, lights, lightCount, mirrored.origin, mirrored.direction, &unusedPrimitive,
+                                &mirroredLight);
+                    emitted += mirrored.weight * coat * mirroredLight;
+                }
+#endif
+#else
+                /* The thesis' pass follows both: the mirrored ray and the HitPoint, each weighted. */
+                mirrored.weight *= coat;
+                mirrored.emissionScale = 1.0f;
+                if (followed) pushEyeRay(stack, &stackSize, mirrored);
+                weight *= 1.0f - coat;
+#endif
+            }
 #ifndef STORE_ZERO_WEIGHT
             /* A black surface reflects nothing: its HitPoint would only slow the photon pass. */
             if (weight.x == 0.0f && weight.y == 0.0f && weight.z == 0.0f) continue;

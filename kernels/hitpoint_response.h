@@ -1,7 +1,7 @@
 /* What a HitPoint returns toward the eye of light arriving from `incoming` (a unit vector
  * from the HitPoint toward where the light comes from), per unit of its stored weight: its
  * material's response (kernels/shared/materials.h), skipped on a diffuse surface, where it is
- * 1 (outgoing.w = 0). Photon deposits and shadow rays both ask it, so the two agree. */
+ * 1 (outgoing.w = 0; glossy conductors and plastic have 1). Photon deposits and shadow rays both ask it, so the two agree. */
 #ifndef PPMCL_HITPOINT_RESPONSE_H
 #define PPMCL_HITPOINT_RESPONSE_H
 
@@ -10,7 +10,7 @@
 #include "shared/types.h"
 
 inline float3 hitPointResponse(__global const HitPoint* hitPoint, __global const Material* materials, float3 incoming) {
-#ifdef HAS_CONDUCTOR
+#if defined(HAS_CONDUCTOR) || defined(HAS_PLASTIC)
     if (hitPoint->outgoing.w > 0.0f)
 #ifdef HAS_SHADING_NORMALS
         return materialResponse(materials + hitPoint->material, decodeOctahedral(hitPoint->shadingNormal), hitPoint->outgoing.xyz,

@@ -48,7 +48,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
 
 __kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
                            __global const Material* materials, __global const Light* lights,
-                           int lightCount, __global const EmissionCone* cones,
+                           int lightCount, __global const EmitterTriangle* emitterTriangles, __global const EmissionCone* cones,
                            __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                            __global const HitPoint* hitPoints,
                            __global HitPointState* states, __global const KdNode* kdNodes,
@@ -60,7 +60,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
     if (id >= photonCount) return;
     PathSampler sampler = randomPathSampler(rngCreate(seed, firstPhoton + id));
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
+    emitPhoton(lights, lightCount, emitterTriangles, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
                &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 

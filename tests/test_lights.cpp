@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "area_light_scene.h"
 #include "opencl_fixture.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
@@ -14,52 +15,6 @@
 using namespace ppmcl;
 using namespace ppmcl::testing;
 using nlohmann::json;
-
-namespace {
-
-// A floor (albedo 0.5) under a 1 m x 0.5 m quad at height 1 emitting radiance 10 downward
-// (edge1 x edge2 = -y). The camera, at 0.9 m, looks down at the floor; the emitter is behind it.
-json quadLightScene(const std::string& direct, const std::string& eye) {
-    json scene = json::parse(R"({
-      "camera": {"eye": [0, 0.9, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 60, "width": 32, "height": 32},
-      "materials": {"floor": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
-      "shapes": [{"type": "quad", "corner": [-5, 0, -5], "edge1": [0, 0, 10], "edge2": [10, 0, 0], "material": "floor"},
-                 {"type": "quad", "corner": [-0.5, 1, -0.25], "edge1": [1, 0, 0], "edge2": [0, 0, 0.5], "emission": [10, 10, 10]}]})");
-    scene["render"] = {{"photons", 2000000}, {"initial_radius", 0.05}, {"direct", direct}, {"eye", eye}};
-    return scene;
-}
-
-// E at a floor point from the quad: the integral of L cos cos' / d^2 over its area, by the
-// midpoint rule on 256 x 128 cells in double (the integrand is smooth: 1e-5 here).
-double quadIrradiance(double x, double z) {
-    const int nx = 256, nz = 128;
-    double sum = 0, cell = (1.0 / nx) * (0.5 / nz);
-    for (int i = 0; i < nx; ++i)
-        for (int j = 0; j < nz; ++j) {
-            double px = -0.5 + (i + 0.5) / nx, pz = -0.25 + 0.5 * (j + 0.5) / nz;
-            double dx = px - x, dy = 1.0, dz = pz - z, d2 = dx * dx + dy * dy + dz * dz;
-            sum += 10.0 * (dy * dy / d2) / d2 * cell; // cos at the floor = cos at the light = dy / d
-        }
-    return sum;
-}
-
-Image renderScene(Renderer& renderer) {
-    renderer.begin();
-    while (renderer.step(0) > 0) {
-    }
-    return renderer.snapshot();
-}
-
-// Pixel (x, y)'s floor point through its centre (fixed eye pass): the camera looks straight down.
-void floorPoint(const Scene& scene, int x, int y, double* px, double* pz) {
-    double t = std::tan(scene.camera.fovY * M_PI / 360);
-    double ndcX = 2 * (x + 0.5) / scene.camera.width - 1, ndcY = 1 - 2 * (y + 0.5) / scene.camera.height;
-    // right = forward x up = (0,-1,0) x (0,0,-1) = (1, 0, 0); up on the image is -z.
-    *px = 0.9 * t * ndcX;
-    *pz = -0.9 * t * ndcY;
-}
-
-} // namespace
 
 TEST(QuadLights, LoaderMakesALightOfTheEmittingQuad) {
     Scene scene = parseScene(quadLightScene("rays", "fixed").dump(), "quad-light.json");
@@ -82,9 +37,6 @@ TEST(QuadLights, LoaderMakesALightOfTheEmittingQuad) {
         return std::string();
     };
     json base = quadLightScene("rays", "fixed");
-    json mesh = base;
-    mesh["shapes"][1] = json::parse(R"({"type": "mesh", "file": "x.obj", "emission": [1, 1, 1]})");
-    EXPECT_NE(errorOf(mesh).find("shapes[1].emission: expected a sphere or a quad"), std::string::npos) << errorOf(mesh);
     json negative = base;
     negative["shapes"][1]["emission"] = {1, -1, 1};
     EXPECT_NE(errorOf(negative).find("shapes[1].emission: expected 3 components in [0, "), std::string::npos) << errorOf(negative);
@@ -102,27 +54,11 @@ TEST(QuadLights, ShadowRaysGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(quadLightScene("rays", "fixed").dump(), "quad-light.json");
     Renderer renderer(scene, scene.render, context());
     Image image = renderScene(renderer);
-    double sum = 0;
-    int count = 0;
-    double worstBlock = 0;
-    for (int by = 0; by < 4; ++by)
-        for (int bx = 0; bx < 4; ++bx) {
-            double blockSum = 0;
-            for (int y = by * 8; y < by * 8 + 8; ++y)
-                for (int x = bx * 8; x < bx * 8 + 8; ++x) {
-                    double px, pz;
-                    floorPoint(scene, x, y, &px, &pz);
-                    double expected = 0.5 / M_PI * quadIrradiance(px, pz);
-                    double ratio = image.pixel(x, y)[0] / expected;
-                    blockSum += ratio;
-                    sum += ratio;
-                    ++count;
-                }
-            worstBlock = std::max(worstBlock, std::fabs(blockSum / 64 - 1));
-        }
-    std::printf("shadow rays: mean ratio to the integral %.4f, worst 8x8 block %.4f off\n", sum / count, worstBlock);
-    EXPECT_NEAR(sum / count, 1.0, 0.01);
-    EXPECT_LT(worstBlock, 0.03);
+    IntegralAgreement agreement = compareWithTheIntegral(scene, image);
+    std::printf("shadow rays: mean ratio to the integral %.4f, worst 8x8 block %.4f off\n", agreement.meanRatio,
+                agreement.worstBlock);
+    EXPECT_NEAR(agreement.meanRatio, 1.0, 0.01);
+    EXPECT_LT(agreement.worstBlock, 0.03);
 }
 
 // No shadow rays: the floor's light is what photons leaving the quad (uniform points,
@@ -130,43 +66,17 @@ TEST(QuadLights, ShadowRaysGiveTheIntegratedIrradiance) {
 TEST(QuadLights, PhotonsFromTheQuadGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(quadLightScene("photons", "stochastic").dump(), "quad-light.json");
     Renderer renderer(scene, scene.render, context());
-    Image image = renderScene(renderer);
-    double sum = 0, expectedSum = 0;
-    for (int y = 4; y < 28; ++y)
-        for (int x = 4; x < 28; ++x) {
-            double px, pz;
-            floorPoint(scene, x, y, &px, &pz);
-            sum += image.pixel(x, y)[0];
-            expectedSum += 0.5 / M_PI * quadIrradiance(px, pz);
-        }
-    std::printf("photons: ratio of sums to the integral %.4f\n", sum / expectedSum);
-    EXPECT_NEAR(sum / expectedSum, 1.0, 0.03);
+    double ratio = compareWithTheIntegral(scene, renderScene(renderer)).ratioOfSums;
+    std::printf("photons: ratio of sums to the integral %.4f\n", ratio);
+    EXPECT_NEAR(ratio, 1.0, 0.03);
 }
 
 // Eye rays see the emitter's radiance from its front and nothing from its back.
 TEST(QuadLights, EyeRaysSeeTheEmittingSideOnly) {
-    for (bool front : {true, false}) {
-        json scene = json::parse(R"({
-          "camera": {"eye": [0, 0, 0], "look_at": [0, 1, 0], "up": [0, 0, -1], "fov_y": 10, "width": 8, "height": 8},
-          "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
-          "shapes": [{"type": "quad", "corner": [-1, 1, -1], "edge1": [2, 0, 0], "edge2": [0, 0, 2], "emission": [3, 2, 1]},
-                     {"type": "quad", "corner": [-50, -5, -50], "edge1": [0, 0, 100], "edge2": [100, 0, 0], "material": "grey"}],
-          "render": {"photons": 10000, "eye": "fixed"}})");
-        // edge1 x edge2 = -y faces the camera below; swapped, +y faces away from it.
-        if (!front) scene["shapes"][0]["edge1"] = {0, 0, 2}, scene["shapes"][0]["edge2"] = {2, 0, 0};
-        Scene parsed = parseScene(scene.dump(), "facing.json");
-        Renderer renderer(parsed, parsed.render, context());
-        Image image = renderScene(renderer);
-        for (int i = 0; i < 64; ++i) {
-            const float* pixel = &image.rgb[3 * size_t(i)];
-            if (front) {
-                EXPECT_FLOAT_EQ(pixel[0], 3.0f) << "pixel " << i;
-                EXPECT_FLOAT_EQ(pixel[2], 1.0f) << "pixel " << i;
-            } else {
-                EXPECT_EQ(pixel[0], 0.0f) << "pixel " << i << ": its back emits nothing and reflects nothing";
-            }
-        }
-    }
+    json quad = {{"type", "quad"}, {"corner", {-1, 1, -1}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 0, 2}}, {"emission", {3, 2, 1}}};
+    json away = quad; // edge1 x edge2 = -y faces the camera below; swapped, +y faces away from it
+    away["edge1"] = {0, 0, 2}, away["edge2"] = {2, 0, 0};
+    expectSeenFromTheFrontOnly(quad, away);
 }
 
 // The Cornell box (scenes/cornell-box.json) lights itself through its quad alone: the image

@@ -82,6 +82,7 @@ void Renderer::begin() {
     materials_ = upload("materials", scene_.materials);
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
+    emitterTriangles_ = upload("the emitting meshes' triangles", scene_.emitterTriangles);
     powerUnit_ = guide.powerUnit;
     emissionCones_ = upload("emission cones", guide.cones);
     specularSphereCount_ = int(guide.specularSpheres.size());
@@ -243,7 +244,8 @@ void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
         // Counted even with no HitPoint: each call is one sample of every pixel's direct light.
         if (!hitPoints_.empty()) {
-            setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()), hitPointBuffer_,
+            setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+                               emitterTriangles_, hitPointBuffer_,
                                cl_uint(hitPoints_.size()), directSum_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
             enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
         }
@@ -289,7 +291,7 @@ uint64_t Renderer::step(uint64_t photons) {
         }
     } else if (!hitPoints_.empty()) {
         setKernelArguments(photonKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
-                     emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
+                     emitterTriangles_, emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
                      cl_ulong(photonsEmitted_), cl_uint(photons), cl_int(settings_.maxDepth));

@@ -107,7 +107,7 @@ private:
     bool eyePassDue_ = false;                 // the next step starts a new iteration
     size_t kdNodeCapacity_ = 0;               // nodes kdNodes_ and kdMaxRadius2_ can hold
 
-    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emissionCones_, specularSpheres_, camera_;
+    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emitterTriangles_, emissionCones_, specularSpheres_, camera_;
     int specularSphereCount_ = 0;
     // directSum_: per statistics, direct light by rays summed over calls; emission_: per pixel,
     // lights seen by eye paths (summed over the stochastic eye passes).

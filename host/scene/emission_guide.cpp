@@ -1,5 +1,6 @@
 #include "scene/emission_guide.h"
 
+#include "kernels/shared/materials.h"
 #include <algorithm>
 #include <cmath>
 
@@ -11,7 +12,7 @@ std::vector<Sphere> specularSpheres(const Scene& scene) {
     std::vector<Sphere> spheres;
     Bounds all;
     for (const Primitive& p : scene.primitives) {
-        if (scene.materials[p.material].type == MATERIAL_DIFFUSE) continue;
+        if (!materialMakesCaustics(&scene.materials[p.material])) continue;
         Bounds box = primitiveBounds(p);
         all.grow(box);
         if (p.type == PRIMITIVE_SPHERE) spheres.push_back({glm::dvec3(p.a.x, p.a.y, p.a.z), p.a.w});

@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include "kernels/shared/materials.h"
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -52,10 +53,14 @@ bool Scene::hasEmittingShape() const {
     return std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.isShape != 0; });
 }
 
-bool Scene::hasAreaLight() const { return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD) || hasLight(LIGHT_ENVIRONMENT); }
+bool Scene::hasAreaLight() const {
+    return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD) || hasLight(LIGHT_MESH) || hasLight(LIGHT_ENVIRONMENT);
+}
 
 bool Scene::canInterreflect() const {
-    if (hasMaterial(MATERIAL_MIRROR) || hasMaterial(MATERIAL_DIELECTRIC) || hasMaterial(MATERIAL_CONDUCTOR)) return true;
+    if (std::any_of(primitives.begin(), primitives.end(),
+                    [&](const Primitive& p) { return materialMakesCaustics(&materials[p.material]); }))
+        return true;
     if (primitives.empty()) return false;
     if (hasPrimitive(PRIMITIVE_SPHERE)) {
         // A lone sphere lit from outside is convex to every photon: its outside cannot see

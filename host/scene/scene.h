@@ -113,6 +113,7 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<Primitive> primitives;
     std::vector<Light> lights; // selectCdf/selectProbability filled in by the loader
+    std::vector<EmitterTriangle> emitterTriangles; // of the emitting meshes (Light.firstTriangle)
     RenderSettings render;
 
     glm::vec3 boundsLo{0}, boundsHi{0}; // of all geometry and lights

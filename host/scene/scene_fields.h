@@ -85,4 +85,6 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
 // lights: point and sphere lights, after the emitting shapes (light_loader.cpp).
 void parseLights(const Field& lights, Scene& scene);
 
+void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index);
+
 } // namespace ppmcl::scene_file

@@ -1,4 +1,4 @@
-// Shapes: spheres, quads (an emitting one adds its area light) and OBJ meshes, each placed by
+// Shapes: spheres, quads and OBJ meshes (an emitting one adds its area light), each placed by
 // an optional "transform".
 #include <algorithm>
 #include <cmath>
@@ -48,6 +48,38 @@ void addShapeLight(const Field& emission, Scene& scene, Primitive& shape) {
     light.power = toFloat4(glm::vec3(glm::dvec3(radiance) * (M_PI * area)));
     scene.lights.push_back(light);
     shape.emitter = int(scene.lights.size()); // 1 + its index
+}
+
+// "emission" on a mesh: one Lambertian emitter of all its triangles [first, end) of
+// scene.primitives, each emitting on its winding's side; photons and shadow rays draw its
+// points uniformly by area through the cumulative areas (computed in double).
+void addMeshLight(const Field& emission, Scene& scene, size_t first, size_t end) {
+    auto vec = [](const float4& v) { return glm::dvec3(v.x, v.y, v.z); };
+    std::vector<double> areas;
+    double total = 0;
+    for (size_t i = first; i < end; ++i) {
+        total += glm::length(glm::cross(vec(scene.primitives[i].edge1), vec(scene.primitives[i].edge2))) * 0.5;
+        areas.push_back(total);
+    }
+    glm::vec3 radiance = emission.color(std::min(kMaxPower, kMaxPower / (M_PI * total)));
+    if (radiance.x + radiance.y + radiance.z <= 0 || total <= 0) return;
+    Light light{};
+    light.type = LIGHT_MESH;
+    light.isShape = 1;
+    light.position = scene.primitives[first].a;
+    light.position.w = float(total);
+    light.radiance = toFloat4(radiance);
+    light.power = toFloat4(glm::vec3(glm::dvec3(radiance) * (M_PI * total)));
+    light.firstTriangle = int(scene.emitterTriangles.size());
+    light.triangleCount = int(end - first);
+    for (size_t i = first; i < end; ++i) {
+        const Primitive& p = scene.primitives[i];
+        float share = i + 1 == end ? 1.0f : float(areas[i - first] / total);
+        scene.emitterTriangles.push_back(
+            {float4{p.a.x, p.a.y, p.a.z, share}, float4{p.edge1.x, p.edge1.y, p.edge1.z, 0}, float4{p.edge2.x, p.edge2.y, p.edge2.z, 0}});
+    }
+    scene.lights.push_back(light);
+    for (size_t i = first; i < end; ++i) scene.primitives[i].emitter = int(scene.lights.size());
 }
 
 // Edges float can represent at the corner, and not parallel: checked on the file's values and
@@ -102,7 +134,7 @@ void parseQuad(const Field& s, Scene& scene, Primitive& p) {
 
 // "scale" then "translate" (the fields meshes had before transforms), then "transform".
 void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
-    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals"});
+    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "emission"});
     if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
     glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
     glm::vec3 scale(1);
@@ -128,7 +160,9 @@ void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
         if (!s["face_normals"].value().is_boolean()) s["face_normals"].fail("true or false");
         faceNormals = s["face_normals"].value().get<bool>();
     }
+    size_t first = scene.primitives.size();
     loadMesh(scene, file.string(), s.path(), p.material, placement, !faceNormals);
+    if (s.has("emission")) addMeshLight(s["emission"], scene, first, scene.primitives.size());
 }
 
 } // namespace
@@ -150,7 +184,6 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
         } else {
             p.material = blackMaterial(scene);
         }
-        if (s.has("emission") && type == "mesh") s["emission"].fail("a sphere or a quad (meshes do not emit yet)");
         if (type == "mesh" && scene.materials[p.material].texture != TEXTURE_NONE)
             s["material"].fail("a material without a texture (a checkerboard needs UVs: spheres and quads only, meshes not yet)");
         if (type == "sphere") {

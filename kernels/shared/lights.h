@@ -24,4 +24,25 @@ INLINE float spotFalloff(GLOBAL const Light* light, float cosine) {
     return fmax(0.0f, (cutoff - angle) / fmax(cutoff - beam, 1e-7f));
 }
 
+/* The triangle of an emitting mesh that u in [0, 1) falls in, by bisection of the cumulative
+ * areas: uniform by area. u comes back rescaled to [0, 1) within the triangle's share, so one
+ * number both chooses the triangle and places the point (and keeps its stratification). */
+INLINE int chooseEmitterTriangle(GLOBAL const EmitterTriangle* triangles, GLOBAL const Light* light, float* u) {
+    int low = light->firstTriangle, high = light->firstTriangle + light->triangleCount - 1;
+    while (low < high) {
+        int middle = (low + high) / 2;
+        if (*u < triangles[middle].corner.w) high = middle;
+        else low = middle + 1;
+    }
+    float begin = low > light->firstTriangle ? triangles[low - 1].corner.w : 0.0f, end = triangles[low].corner.w;
+    *u = fmin(fmax((*u - begin) / fmax(end - begin, 1e-30f), 0.0f), 0.99999994f);
+    return low;
+}
+
+/* A point uniform on the triangle (corner, corner + edge1, corner + edge2). */
+INLINE float3 sampleTriangle(float3 corner, float3 edge1, float3 edge2, float u1, float u2) {
+    float root = sqrt(u1);
+    return corner + edge1 * (root * (1.0f - u2)) + edge2 * (root * u2);
+}
+
 #endif

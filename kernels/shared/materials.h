@@ -205,10 +205,39 @@ INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v) {
     return XYZ(m->color);
 }
 
+/* Plastic (Mitsuba's `plastic` in its default, linear form): a Lambertian base under a smooth
+ * dielectric coat of index ior. The coat reflects F(cos theta) as a mirror; light it lets
+ * through scatters in the base and between base and coat before it leaves, which coat.w =
+ * 1 / (ior^2 (1 - Fdr)) sums (Fdr: the coat's cosine-weighted reflectance from inside, which
+ * the loader integrates). The diffuse part albedo coat.w (1 - F(cos_i)) (1 - F(cos_o)) / pi
+ * is reciprocal, and over a white base it and the coat's reflection conserve energy exactly
+ * at every angle, since 1 - Fdr = (1 - Fdr from outside) / ior^2. */
+INLINE float plasticCoatReflectance(GLOBAL const Material* m, float cosine) {
+    float cosTransmitted;
+    return fresnelDielectric(fmin(fabs(cosine), 1.0f), 1.0f / m->ior, &cosTransmitted);
+}
+
+/* A direction through the coat and the base: mirrored with the coat's Fresnel probability
+ * (weight: its specular reflectance), else cosine-distributed, weight albedo coat.w (1 - F_i)
+ * once the (1 - F_o) of the choice cancels. Photons and eye paths alike, the BSDF being
+ * reciprocal. */
+INLINE MaterialSample samplePlastic(GLOBAL const Material* m, float3 wo, float3 facing, float u, float v,
+                                    PathSampler* sampler) {
+    if (nextDecision(sampler) < plasticCoatReflectance(m, dot(wo, facing))) {
+        MaterialSample s = noSample(reflectDirection(-wo, facing));
+        s.weight = XYZ(m->coat);
+        return s;
+    }
+    float u1 = nextDecision(sampler), u2 = nextDecision(sampler);
+    MaterialSample s = noSample(sampleCosineHemisphere(facing, u1, u2));
+    s.weight = materialAlbedo(m, u, v) * (m->coat.w * (1.0f - plasticCoatReflectance(m, dot(s.direction, facing))));
+    return s;
+}
+
 /* The next direction at a surface (texture coordinates u, v), with the numbers it needs from
  * the path's sampler. A kernel holds
- * the cases of the types its scene has (HAS_MIRROR, HAS_CONDUCTOR, HAS_GLASS; the host
- * compiles all), so a scene without glass carries no dielectric code. */
+ * the cases of the types its scene has (HAS_MIRROR, HAS_CONDUCTOR, HAS_GLASS, HAS_PLASTIC;
+ * the host compiles all), so a scene without glass carries no dielectric code. */
 INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3 facing, int entering, float u, float v,
                                      PathSampler* sampler) {
     switch ((MaterialType)m->type) {
@@ -235,6 +264,11 @@ INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3
 #if !defined(__OPENCL_VERSION__) || defined(HAS_GLASS)
         if (m->roughness == 0.0f) return sampleSmoothDielectric(m, wo, facing, entering, nextDecision(sampler));
         return sampleRoughDielectric(m, wo, facing, entering, sampler);
+#endif
+        break;
+    case MATERIAL_PLASTIC:
+#if !defined(__OPENCL_VERSION__) || defined(HAS_PLASTIC)
+        return samplePlastic(m, wo, facing, u, v, sampler);
 #endif
         break;
     }
@@ -273,6 +307,7 @@ INLINE float adjointShadingFactor(float3 wo, float3 wi, float3 geometric, float3
 INLINE int materialHoldsHitPoints(GLOBAL const Material* m) {
     switch ((MaterialType)m->type) {
     case MATERIAL_DIFFUSE:
+    case MATERIAL_PLASTIC:
         return 1;
     case MATERIAL_CONDUCTOR:
         return m->roughness >= GLOSSY_HITPOINT_ROUGHNESS;
@@ -283,20 +318,59 @@ INLINE int materialHoldsHitPoints(GLOBAL const Material* m) {
     return 0;
 }
 
+/* Whether it turns light mostly into specular or narrow glossy directions (mirror, glass,
+ * metal): what the host's caustic guiding aims photons at, and what rules out the skips of a
+ * diffuse scene. Plastic's coat mirrors a few percent, not worth aiming photons at; its
+ * caustics are traced all the same, by sampleMaterial. */
+INLINE int materialMakesCaustics(GLOBAL const Material* m) {
+    switch ((MaterialType)m->type) {
+    case MATERIAL_DIFFUSE:
+    case MATERIAL_PLASTIC:
+        return 0;
+    case MATERIAL_MIRROR:
+    case MATERIAL_DIELECTRIC:
+    case MATERIAL_CONDUCTOR:
+        return 1;
+    }
+    return 1;
+}
+
+/* The share of an eye path that a HitPoint's material mirrors before the HitPoint takes the
+ * rest (plastic's coat, at the eye's angle): the path goes on along the mirror direction with
+ * this probability (stochastic eye pass) or this weight (fixed). 0 for every other material. */
+INLINE float hitPointCoatReflectance(GLOBAL const Material* m, float3 wo, float3 facing) {
+#if !defined(__OPENCL_VERSION__) || defined(HAS_PLASTIC)
+    if (m->type == MATERIAL_PLASTIC) return plasticCoatReflectance(m, dot(wo, facing));
+#endif
+    return 0.0f;
+}
+
 /* Whether its scattering is Lambertian (photons may then be bounced by a guided strategy
  * in place of sampleMaterial's cosine lobe: kernels/bounce_guiding.h). */
 INLINE int materialIsLambertian(GLOBAL const Material* m) { return m->type == MATERIAL_DIFFUSE; }
 
 /* The part of a HitPoint's weight that does not depend on where light comes from: albedo / pi
- * on a diffuse surface (at the hit's texture coordinates u, v); the colour of a glossy
+ * on a diffuse surface (at the hit's texture coordinates u, v); albedo coat.w / pi on plastic
+ * (the eye side's 1 - F_o is the eye pass's: hitPointCoatReflectance); the colour of a glossy
  * conductor, whose lobe and Fresnel term materialResponse gives per direction. */
 INLINE float3 hitPointWeight(GLOBAL const Material* m, float u, float v) {
-    return m->type == MATERIAL_DIFFUSE ? materialAlbedo(m, u, v) * (1.0f / PI_F) : XYZ(m->color);
+    switch ((MaterialType)m->type) {
+    case MATERIAL_DIFFUSE:
+        return materialAlbedo(m, u, v) * (1.0f / PI_F);
+    case MATERIAL_PLASTIC:
+        return materialAlbedo(m, u, v) * (m->coat.w / PI_F);
+    case MATERIAL_CONDUCTOR:
+    case MATERIAL_MIRROR:
+    case MATERIAL_DIELECTRIC:
+        return XYZ(m->color);
+    }
+    return XYZ(m->color);
 }
 
 /* What a HitPoint with this material returns toward wo of light arriving from wi (a unit
  * vector toward where it comes from), per unit of its hitPointWeight: 1 on a diffuse
- * surface, the GGX lobe times the Fresnel term on a glossy conductor. */
+ * surface, the GGX lobe times the Fresnel term on a glossy conductor, the coat's
+ * transmission 1 - F(cos_i) on plastic. */
 INLINE float3 materialResponse(GLOBAL const Material* m, float3 normal, float3 wo, float3 wi) {
     switch ((MaterialType)m->type) {
     case MATERIAL_DIFFUSE:
@@ -307,6 +381,12 @@ INLINE float3 materialResponse(GLOBAL const Material* m, float3 normal, float3 w
         float lobe = conductorBsdf(localWo, localWi, m->roughness);
         if (lobe == 0.0f) return MAKE_FLOAT3(0.0f, 0.0f, 0.0f);
         return conductorFresnel(m, dot(localWo, reflectionHalfVector(localWo, localWi))) * lobe;
+    }
+    case MATERIAL_PLASTIC: {
+        /* What the coat lets in from wi; light from below the surface does not reach the base. */
+        float cosine = dot(wi, normal);
+        float transmitted = cosine > 0.0f ? 1.0f - plasticCoatReflectance(m, cosine) : 0.0f;
+        return MAKE_FLOAT3(transmitted, transmitted, transmitted);
     }
     case MATERIAL_MIRROR:
     case MATERIAL_DIELECTRIC:

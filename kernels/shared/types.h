@@ -17,7 +17,8 @@ typedef enum {
     MATERIAL_DIFFUSE = 0,
     MATERIAL_MIRROR = 1,    /* a smooth conductor */
     MATERIAL_DIELECTRIC = 2, /* glass: smooth (roughness 0) or rough GGX */
-    MATERIAL_CONDUCTOR = 3  /* rough metal: GGX microfacets (shared/microfacet.h) */
+    MATERIAL_CONDUCTOR = 3, /* rough metal: GGX microfacets (shared/microfacet.h) */
+    MATERIAL_PLASTIC = 4    /* a diffuse base under a smooth dielectric coat */
 } MaterialType;
 
 /* Textures of a diffuse albedo (Material.texture): none (the colour), or a checkerboard over
@@ -31,6 +32,7 @@ typedef enum {
 #define LIGHT_SPOT 3 /* a point light within a cone (shared/lights.h) */
 #define LIGHT_DIRECTIONAL 4 /* parallel light from infinitely far (shared/lights.h) */
 #define LIGHT_ENVIRONMENT 5 /* constant radiance from every direction that leaves the scene */
+#define LIGHT_MESH 6 /* an emitting mesh: its triangles (EmitterTriangle), sampled by area */
 
 typedef struct {
     float4 a;     /* sphere: centre, w = radius; quad/triangle: corner (vertex 0) */
@@ -53,8 +55,11 @@ typedef struct {
     /* A checkerboard (texture TEXTURE_CHECKERBOARD): the albedo of its odd checks (color holds
      * the even ones'); w = its scale, the checks per unit of u and of v. */
     float4 color1;
+    /* Plastic: xyz the coat's specular reflectance; w the base's diffuse normalisation
+     * 1 / (ior^2 (1 - Fdr)), Fdr the coat's cosine-weighted reflectance from inside. */
+    float4 coat;
     int type; /* a MaterialType */
-    float ior; /* dielectric: inside over outside */
+    float ior; /* dielectric, plastic: inside over outside */
     float roughness; /* conductor, dielectric: the GGX alpha; 0 is smooth */
     int texture; /* diffuse: TEXTURE_NONE or TEXTURE_CHECKERBOARD */
 } Material;
@@ -92,7 +97,22 @@ typedef struct {
      * blocks photons and shadow rays and eye rays meet it there); 0: a light of its own (a
      * point light, or a sphere light that blocks nothing). */
     int isShape;
+    /* Emitting mesh: its triangles [firstTriangle, firstTriangle + triangleCount) of the
+     * EmitterTriangle array; position is its first vertex, position.w its total area. */
+    int firstTriangle;
+    int triangleCount;
+    int unused0, unused1; /* a multiple of 16 bytes */
 } Light;
+
+/* A triangle of an emitting mesh, for photons and shadow rays to draw points of the mesh
+ * uniformly by area: its first vertex (w: the mesh's cumulative area up to and including it,
+ * over the total; the mesh's last is exactly 1) and its edges, whose cross product is the
+ * emitting side (the winding's, as the triangle's own). */
+typedef struct {
+    float4 corner;
+    float4 edge1;
+    float4 edge2;
+} EmitterTriangle;
 
 /* A cone of directions from a point light around the bounding sphere of a specular shape,
  * where caustic photons start (Jensen's projection map, as cones). Every photon's flux is
