@@ -17,6 +17,7 @@ find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
+find_package(assimp CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 # Kernel sources (and the headers they share with the host) are embedded in the binary,
@@ -51,10 +52,11 @@ add_library(ppmcl_scene STATIC
   host/scene/material_loader.cpp
   host/scene/transform.cpp
   host/scene/mesh_loader.cpp
+  host/scene/assimp_mesh_loader.cpp
   host/scene/settings_table.cpp
   host/cli/units.cpp)
 target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
-target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PRIVATE assimp::assimp)
 
 add_library(ppmcl_core STATIC
   host/accel/bvh.cpp

@@ -1,4 +1,5 @@
-// OBJ meshes through tinyobjloader: triangulated, placed by one affine matrix, flat-shaded.
+// Mesh files: OBJ through tinyobjloader (checked strictly first), PLY and glTF through assimp
+// (assimp_mesh_loader.cpp), their faces into the scene through one MeshBuilder.
 #include <tiny_obj_loader.h>
 
 #include <charconv>
@@ -9,6 +10,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "scene/mesh_builder.h"
 #include "scene/scene_loader.h"
 #include "scene/transform.h"
 #include "kernels/shared/geometry.h"
@@ -72,14 +74,8 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
     return cleaned;
 }
 
-} // namespace
-
-void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
-              const glm::dmat4& toWorld, bool smoothShading) {
-    auto fail = [&](const std::string& why) {
-        throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
-    };
-    if (!std::filesystem::is_regular_file(file)) fail("no such file; expected an OBJ mesh");
+// OBJ through tinyobjloader, after checkObjNumbers.
+void loadObjMesh(const std::string& file, MeshBuilder& builder, const std::function<void(const std::string&)>& fail) {
     std::string text = checkObjNumbers(file, fail);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
@@ -88,56 +84,90 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
     if (!reader.ParseFromString(text, "", config)) fail("not a valid OBJ file: " + reader.Error());
     const auto& positions = reader.GetAttrib().vertices;
     const auto& normals = reader.GetAttrib().normals;
-    // Normals are directions: they move by the inverse transpose of the placement.
-    glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(toWorld)));
-    size_t added = 0, degenerate = 0;
     for (const auto& shape : reader.GetShapes()) {
         const auto& indices = shape.mesh.indices;
         for (size_t f = 0; f + 2 < indices.size(); f += 3) {
-            glm::vec3 v[3];
-            glm::dvec3 n[3];
-            bool smooth = smoothShading;
+            glm::dvec3 v[3], n[3];
+            bool hasNormals = true;
             for (int k = 0; k < 3; ++k) {
                 int index = indices[f + k].vertex_index;
                 // In size_t: 3 * index overflows int for indices past 715 million (found by the fuzzer).
                 size_t first = 3 * size_t(index);
                 if (index < 0 || first + 2 >= positions.size()) fail("a face refers to a missing vertex");
-                glm::dvec3 position(positions[first], positions[first + 1], positions[first + 2]);
-                v[k] = scene_file::roundToFloat(scene_file::transformPoint(toWorld, position));
-                // A vertex without a usable normal (none given, zero, not finite) leaves its face flat.
+                v[k] = glm::dvec3(positions[first], positions[first + 1], positions[first + 2]);
                 int normalIndex = indices[f + k].normal_index;
                 size_t firstNormal = 3 * size_t(normalIndex);
-                if (normalIndex < 0 || firstNormal + 2 >= normals.size()) {
-                    smooth = false;
-                    continue;
-                }
-                n[k] = normalMatrix * glm::dvec3(normals[firstNormal], normals[firstNormal + 1], normals[firstNormal + 2]);
-                double length = glm::length(n[k]);
-                if (!(length > 0 && std::isfinite(length))) smooth = false;
-                else n[k] /= length;
-                if (!(std::fmax(std::fabs(v[k].x), std::fmax(std::fabs(v[k].y), std::fabs(v[k].z))) <= kMaxCoordinate))
-                    fail("a vertex lies beyond +-1e15 after scale, translate and transform (squared distances would overflow float)");
+                if (normalIndex < 0 || firstNormal + 2 >= normals.size()) hasNormals = false;
+                else n[k] = glm::dvec3(normals[firstNormal], normals[firstNormal + 1], normals[firstNormal + 2]);
             }
-            glm::vec3 e1 = v[1] - v[0], e2 = v[2] - v[0];
-            // Zero-area triangles can never be hit and have no normal: leave them out.
-            if (!(glm::length(glm::cross(e1, e2)) > 0)) { ++degenerate; continue; }
-            Primitive p{};
-            p.type = PRIMITIVE_TRIANGLE;
-            p.material = material;
-            p.a = float4{v[0].x, v[0].y, v[0].z, 0};
-            p.edge1 = float4{e1.x, e1.y, e1.z, 0};
-            p.edge2 = float4{e2.x, e2.y, e2.z, 0};
-            if (smooth) {
-                p.smooth = 1;
-                p.a.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[0].x, n[0].y, n[0].z)));
-                p.edge1.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[1].x, n[1].y, n[1].z)));
-                p.edge2.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[2].x, n[2].y, n[2].z)));
-            }
-            scene.primitives.push_back(p);
-            ++added;
+            builder.add(v, hasNormals ? n : nullptr);
         }
     }
-    if (added == 0) fail(degenerate ? "every triangle is degenerate" : "no triangles; expected an OBJ mesh with faces");
+}
+
+} // namespace
+
+MeshBuilder::MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading,
+                         std::function<void(const std::string&)> fail)
+    : scene_(scene), material_(material), toWorld_(toWorld),
+      // Normals are directions: they move by the inverse transpose of the placement.
+      normalMatrix_(glm::transpose(glm::inverse(glm::dmat3(toWorld)))), smoothShading_(smoothShading), fail_(std::move(fail)) {}
+
+void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals) {
+    glm::vec3 v[3];
+    glm::dvec3 n[3];
+    bool smooth = smoothShading_ && normals != nullptr;
+    for (int k = 0; k < 3; ++k) {
+        v[k] = scene_file::roundToFloat(scene_file::transformPoint(toWorld_, positions[k]));
+        if (!(std::fmax(std::fabs(v[k].x), std::fmax(std::fabs(v[k].y), std::fabs(v[k].z))) <= kMaxCoordinate))
+            fail_("a vertex lies beyond +-1e15 after scale, translate and transform (squared distances would overflow float)");
+        // A vertex without a usable normal (zero, not finite) leaves its face flat.
+        if (!smooth) continue;
+        n[k] = normalMatrix_ * normals[k];
+        double length = glm::length(n[k]);
+        if (!(length > 0 && std::isfinite(length))) smooth = false;
+        else n[k] /= length;
+    }
+    glm::vec3 e1 = v[1] - v[0], e2 = v[2] - v[0];
+    // Zero-area triangles can never be hit and have no normal: leave them out.
+    if (!(glm::length(glm::cross(e1, e2)) > 0)) {
+        ++degenerate_;
+        return;
+    }
+    Primitive p{};
+    p.type = PRIMITIVE_TRIANGLE;
+    p.material = material_;
+    p.a = float4{v[0].x, v[0].y, v[0].z, 0};
+    p.edge1 = float4{e1.x, e1.y, e1.z, 0};
+    p.edge2 = float4{e2.x, e2.y, e2.z, 0};
+    if (smooth) {
+        p.smooth = 1;
+        p.a.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[0].x, n[0].y, n[0].z)));
+        p.edge1.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[1].x, n[1].y, n[1].z)));
+        p.edge2.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[2].x, n[2].y, n[2].z)));
+    }
+    scene_.primitives.push_back(p);
+    ++added_;
+}
+
+void MeshBuilder::finish() const {
+    if (added_ == 0) fail_(degenerate_ ? "every triangle is degenerate" : "no triangles; expected a mesh with faces");
+}
+
+void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
+              const glm::dmat4& toWorld, bool smoothShading) {
+    auto fail = [&](const std::string& why) {
+        throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
+    };
+    std::string extension = std::filesystem::path(file).extension().string();
+    for (char& c : extension) c = char(std::tolower((unsigned char)c));
+    bool obj = extension == ".obj", assimp = extension == ".ply" || extension == ".gltf" || extension == ".glb";
+    if (!obj && !assimp) fail("expected a mesh file ending in .obj, .ply, .gltf or .glb");
+    if (!std::filesystem::is_regular_file(file)) fail("no such file; expected a mesh");
+    MeshBuilder builder(scene, material, toWorld, smoothShading, fail);
+    if (obj) loadObjMesh(file, builder, fail);
+    else loadAssimpMesh(file, builder, fail);
+    builder.finish();
 }
 
 } // namespace ppmcl

@@ -1,4 +1,4 @@
-// Shapes: spheres, quads and OBJ meshes (an emitting one adds its area light), each placed by
+// Shapes: spheres, quads and meshes (OBJ, PLY, glTF) (an emitting one adds its area light), each placed by
 // an optional "transform".
 #include <algorithm>
 #include <cmath>
@@ -135,7 +135,7 @@ void parseQuad(const Field& s, Scene& scene, Primitive& p) {
 // "scale" then "translate" (the fields meshes had before transforms), then "transform".
 void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
     s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "emission"});
-    if (!s.has("file")) s.failMissing("file", "the path of an OBJ file");
+    if (!s.has("file")) s.failMissing("file", "the path of a mesh file (.obj, .ply, .gltf or .glb)");
     glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
     glm::vec3 scale(1);
     if (s.has("scale")) {
@@ -152,7 +152,7 @@ void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
     placement[3] = glm::dvec4(glm::dvec3(translate), 1);
     if (s.has("transform")) placement = parseTransform(s["transform"]) * placement;
     std::filesystem::path file = s["file"].string();
-    if (file.empty()) s["file"].fail("the path of an OBJ file");
+    if (file.empty()) s["file"].fail("the path of a mesh file (.obj, .ply, .gltf or .glb)");
     if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
     // Mitsuba's name: true shades every face flat, whatever normals the file gives.
     bool faceNormals = false;
