@@ -50,13 +50,15 @@ add_library(ppmcl_scene STATIC
   host/scene/shape_loader.cpp
   host/scene/light_loader.cpp
   host/scene/material_loader.cpp
+  host/scene/texture_loader.cpp
   host/scene/transform.cpp
   host/scene/mesh_loader.cpp
   host/scene/assimp_mesh_loader.cpp
   host/scene/settings_table.cpp
   host/cli/units.cpp)
-target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
-target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PRIVATE assimp::assimp)
+target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
+target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader ${OIIO_LIBRARY}
+                      ${OIIO_UTIL_LIBRARY} PRIVATE assimp::assimp)
 
 add_library(ppmcl_core STATIC
   host/accel/bvh.cpp

@@ -9,6 +9,7 @@
 #include "shared/geometry.h"
 #include "shared/materials.h"
 #include "shared/optics.h"
+#include "shared/textures.h"
 
 typedef struct {
     float3 origin;
@@ -72,7 +73,8 @@ inline void pushEyeRay(EyeRay* stack, int* stackSize, EyeRay ray) {
 }
 
 __kernel void eyePass(__global const Primitive* primitives, __global const BvhNode* nodes,
-                      __global const Material* materials, __global const Light* lights,
+                      __global const Material* materials, __global const TriangleUv* triangleUvs,
+                      __global const TextureImage* textureImages, __global const float4* texels, __global const Light* lights,
                       int lightCount, __global const Camera* camera,
                       __global HitPoint* hitPoints, volatile __global uint* hitPointCount,
                       uint capacity, __global float4* emission, int maxDepth,
@@ -126,6 +128,10 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         __global const Primitive* primitive = primitives + primitiveIndex;
         __global const Material* material = materials + primitive->material;
         SurfaceHit hit = surfaceHit(primitive, ray.origin, ray.direction, t);
+#ifdef HAS_MESH_UVS
+        meshTextureCoordinates(primitive, triangleUvs, &hit);
+#endif
+        float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
         float3 point = hit.point, normal = hit.normal;
         int entering = dot(ray.direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
@@ -133,7 +139,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         float distance = ray.distance + t;
 
         if (materialHoldsHitPoints(material)) {
-            float3 weight = ray.weight * hitPointWeight(material, hit.u, hit.v);
+            float3 weight = ray.weight * hitPointWeight(material, albedo);
             float coat = hitPointCoatReflectance(material, -ray.direction, shadingFacing);
             if (coat > 0.0f) {
                 /* A coat mirrors part of the path before the HitPoint takes the rest. */
@@ -197,7 +203,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             continue;
         }
         if (ray.depth >= maxDepth) continue;
-        MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, hit.u, hit.v, &sampler);
+        MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, albedo, &sampler);
         keepToTheSurfaceSides(&next, facing);
         EyeRay chosen, other;
         chosen.origin = point + (next.transmitted ? -facing : facing) * hit.offset;

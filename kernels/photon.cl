@@ -10,6 +10,7 @@
 #include "shared/kdtree.h"
 #include "shared/materials.h"
 #include "shared/optics.h"
+#include "shared/textures.h"
 
 /* HitPoints receive only photons that land on a surface facing their way, within 60 degrees:
  * not those on the other side, nor those on another wall that meets theirs at an edge. */
@@ -47,7 +48,8 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
 }
 
 __kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
-                           __global const Material* materials, __global const Light* lights,
+                           __global const Material* materials, __global const TriangleUv* triangleUvs,
+                           __global const TextureImage* textureImages, __global const float4* texels, __global const Light* lights,
                            int lightCount, __global const EmitterTriangle* emitterTriangles, __global const EmissionCone* cones,
                            __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                            __global const HitPoint* hitPoints,
@@ -72,6 +74,10 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         __global const Primitive* primitive = primitives + primitiveIndex;
         __global const Material* material = materials + primitive->material;
         SurfaceHit hit = surfaceHit(primitive, origin, direction, t);
+#ifdef HAS_MESH_UVS
+        meshTextureCoordinates(primitive, triangleUvs, &hit);
+#endif
+        float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
         float3 point = hit.point, normal = hit.normal;
         int entering = dot(direction, normal) < 0.0f;
         float3 facing = entering ? normal : -normal;
@@ -86,7 +92,6 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
         }
 #ifdef HAS_BOUNCE_GUIDING
         if (materialIsLambertian(material)) {
-            float3 albedo = materialAlbedo(material, hit.u, hit.v);
             float survival = fmax(albedo.x, fmax(albedo.y, albedo.z));
             if (rngNextFloat(&sampler.rng) >= survival) return;
             float bounceWeight;
@@ -97,7 +102,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             continue;
         }
 #endif
-        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, hit.u, hit.v, &sampler);
+        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, albedo, &sampler);
         keepToTheSurfaceSides(&next, facing);
 #ifdef HAS_SHADING_NORMALS
         /* Light travels the other way than the eye's importance: Veach's adjoint BSDF for

@@ -10,6 +10,7 @@
 
 #include "opencl_fixture.h"
 #include "render/renderer.h"
+#include "render_to_end.h"
 #include "scene/scene_loader.h"
 #include "scene/scene.h"
 
@@ -39,13 +40,6 @@ inline double quadIrradiance(double x, double z) {
             sum += 10.0 * (dy * dy / d2) / d2 * cell; // cos at the floor = cos at the light = dy / d
         }
     return sum;
-}
-
-inline Image renderScene(Renderer& renderer) {
-    renderer.begin();
-    while (renderer.step(0) > 0) {
-    }
-    return renderer.snapshot();
 }
 
 // Pixel (x, y)'s floor point through its centre (fixed eye pass): the camera looks straight down.
@@ -98,7 +92,7 @@ inline void expectSeenFromTheFrontOnly(const nlohmann::json& facing, const nlohm
         scene["shapes"].push_back(front ? facing : away);
         Scene parsed = parseScene(scene.dump(), "facing.json");
         Renderer renderer(parsed, parsed.render, context());
-        Image image = renderScene(renderer);
+        Image image = renderToEnd(renderer);
         for (int i = 0; i < 64; ++i) {
             const float* pixel = &image.rgb[3 * size_t(i)];
             if (front) {

@@ -130,7 +130,7 @@ Measurement measure(const Case& c) {
     double sum = 0, squares = 0;
     for (int k = 0; k < kSamples; ++k) {
         PathSampler sampler = randomPathSampler(rngCreate(uint64_t(c.alpha * 1e3) * 7919 + uint64_t(c.thetaDegrees) * 31 + c.entering, k));
-        MaterialSample s = sampleMaterial(&material, woF, MAKE_FLOAT3(0, 0, 1), c.entering, 0.0f, 0.0f, &sampler);
+        MaterialSample s = sampleMaterial(&material, woF, MAKE_FLOAT3(0, 0, 1), c.entering, XYZ(material.color), &sampler);
         double weight = s.weight.y;
         sum += weight;
         squares += weight * weight;
@@ -217,8 +217,8 @@ TEST(Dielectric, NearlySmoothIsTheSmoothGlass) {
         long reflected = 0, far = 0;
         for (int k = 0; k < n; ++k) {
             PathSampler a = randomPathSampler(rngCreate(5, k)), b = randomPathSampler(rngCreate(6, k));
-            MaterialSample s = sampleMaterial(&rough, wo, MAKE_FLOAT3(0, 0, 1), 1, 0.0f, 0.0f, &a);
-            MaterialSample exact = sampleMaterial(&smooth, wo, MAKE_FLOAT3(0, 0, 1), 1, 0.0f, 0.0f, &b);
+            MaterialSample s = sampleMaterial(&rough, wo, MAKE_FLOAT3(0, 0, 1), 1, XYZ(rough.color), &a);
+            MaterialSample exact = sampleMaterial(&smooth, wo, MAKE_FLOAT3(0, 0, 1), 1, XYZ(smooth.color), &b);
             float3 target = s.transmitted == exact.transmitted ? exact.direction : exact.otherDirection;
             reflected += !s.transmitted;
             if (std::acos(std::min(1.0f, dot(s.direction, target))) > 2e-3) ++far;

@@ -53,7 +53,7 @@ TEST(QuadLights, LoaderMakesALightOfTheEmittingQuad) {
 TEST(QuadLights, ShadowRaysGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(quadLightScene("rays", "fixed").dump(), "quad-light.json");
     Renderer renderer(scene, scene.render, context());
-    Image image = renderScene(renderer);
+    Image image = renderToEnd(renderer);
     IntegralAgreement agreement = compareWithTheIntegral(scene, image);
     std::printf("shadow rays: mean ratio to the integral %.4f, worst 8x8 block %.4f off\n", agreement.meanRatio,
                 agreement.worstBlock);
@@ -66,7 +66,7 @@ TEST(QuadLights, ShadowRaysGiveTheIntegratedIrradiance) {
 TEST(QuadLights, PhotonsFromTheQuadGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(quadLightScene("photons", "stochastic").dump(), "quad-light.json");
     Renderer renderer(scene, scene.render, context());
-    double ratio = compareWithTheIntegral(scene, renderScene(renderer)).ratioOfSums;
+    double ratio = compareWithTheIntegral(scene, renderToEnd(renderer)).ratioOfSums;
     std::printf("photons: ratio of sums to the integral %.4f\n", ratio);
     EXPECT_NEAR(ratio, 1.0, 0.03);
 }
@@ -86,7 +86,7 @@ TEST(QuadLights, CornellBoxRendersWithItsCeilingLight) {
     scene.camera.width = scene.camera.height = 64;
     scene.render.photons = 400'000;
     Renderer renderer(scene, scene.render, context());
-    Image image = renderScene(renderer);
+    Image image = renderToEnd(renderer);
     double red = 0, green = 0;
     for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) {
@@ -158,7 +158,7 @@ TEST(SphereShapeLights, LoaderMakesABlockingLightOfTheEmittingSphere) {
 TEST(SphereShapeLights, ShadowRaysSeeTheSphereAndItsShadow) {
     Scene scene = parseScene(sphereShapeScene("rays", "fixed").dump(), "sphere-shape.json");
     Renderer renderer(scene, scene.render, context());
-    Image image = renderScene(renderer);
+    Image image = renderToEnd(renderer);
     double worst = 0;
     int shadowed = 0, lit = 0;
     for (int y = 0; y < 32; ++y)
@@ -182,7 +182,7 @@ TEST(SphereShapeLights, ShadowRaysSeeTheSphereAndItsShadow) {
 TEST(SphereShapeLights, PhotonsLeaveTheSphereAndAreBlockedByIt) {
     Scene scene = parseScene(sphereShapeScene("photons", "stochastic").dump(), "sphere-shape.json");
     Renderer renderer(scene, scene.render, context());
-    Image image = renderScene(renderer);
+    Image image = renderToEnd(renderer);
     double sum = 0, expectedSum = 0, shadowSum = 0, shadowExpected = 0;
     for (int y = 2; y < 30; ++y)
         for (int x = 2; x < 30; ++x) {
@@ -210,7 +210,7 @@ TEST(SphereShapeLights, EyeRaysSeeTheEmittedRadiance) {
     scene["camera"] = json::parse(R"({"eye": [0, 1, 3], "look_at": [0, 1, 0], "fov_y": 8, "width": 8, "height": 8})");
     Scene parsed = parseScene(scene.dump(), "sphere-shape.json");
     Renderer renderer(parsed, parsed.render, context());
-    Image image = renderScene(renderer);
+    Image image = renderToEnd(renderer);
     for (int i = 0; i < 64; ++i) EXPECT_FLOAT_EQ(image.rgb[3 * size_t(i) + 1], 10.0f) << "pixel " << i;
 }
 
@@ -292,7 +292,7 @@ TEST(SpotLights, LoaderGivesThePowerOfItsFalloff) {
 TEST(SpotLights, ShadowRaysAndPhotonsGiveTheFalloff) {
     Scene exact = parseScene(floorUnder(json::parse(kSpot), "rays", "fixed").dump(), "spot.json");
     Renderer rays(exact, exact.render, context());
-    Image image = renderScene(rays);
+    Image image = renderToEnd(rays);
     double worst = 0, sum = 0, expectedSum = 0;
     int lit = 0, dark = 0;
     for (int y = 0; y < 32; ++y)
@@ -318,7 +318,7 @@ TEST(SpotLights, ShadowRaysAndPhotonsGiveTheFalloff) {
 
     Scene photonsOnly = parseScene(floorUnder(json::parse(kSpot), "photons", "stochastic").dump(), "spot.json");
     Renderer photons(photonsOnly, photonsOnly.render, context());
-    image = renderScene(photons);
+    image = renderToEnd(photons);
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) sum += image.pixel(x, y)[0];
     std::printf("spot by photons: ratio of sums %.4f\n", sum / expectedSum);
@@ -352,10 +352,10 @@ TEST(DirectionalLights, ShadowRaysAndPhotonsGiveTheIrradiance) {
     EXPECT_NEAR(exact.lights[0].power.x, 3 * M_PI * exact.lights[0].sceneSphere.w * exact.lights[0].sceneSphere.w,
                 1e-4 * exact.lights[0].power.x);
     Renderer rays(exact, exact.render, context());
-    Image image = renderScene(rays);
+    Image image = renderToEnd(rays);
     Scene photonScene = scene("photons", "stochastic");
     Renderer photons(photonScene, photonScene.render, context());
-    Image photonImage = renderScene(photons);
+    Image photonImage = renderToEnd(photons);
     int shadowed = 0;
     double sum = 0, expectedSum = 0;
     for (int y = 0; y < 32; ++y)
@@ -408,10 +408,10 @@ TEST(EnvironmentLights, ADiffuseBallInAConstantSkyIsAWhiteFurnace) {
     };
     Scene exact = scene("rays", "fixed");
     Renderer rays(exact, exact.render, context());
-    Image image = renderScene(rays);
+    Image image = renderToEnd(rays);
     Scene photonScene = scene("photons", "stochastic");
     Renderer photons(photonScene, photonScene.render, context());
-    Image photonImage = renderScene(photons);
+    Image photonImage = renderToEnd(photons);
     int ball = 0, sky = 0;
     double sum = 0;
     for (int y = 0; y < 32; ++y)

@@ -143,7 +143,7 @@ TEST(MeshFiles, PlyAndGltfGiveTheObjsTriangles) {
     for (const std::string& file : {writeAsciiPly(false), writeBinaryPly()}) {
         Scene ply = sceneWithMesh(file);
         EXPECT_EQ(corners(ply), corners(obj)) << file;
-        for (const Primitive& p : ply.primitives) EXPECT_EQ(p.smooth, 0) << file << ": no normals, flat";
+        for (const Primitive& p : ply.primitives) EXPECT_EQ(p.attributes & PRIMITIVE_SMOOTH, 0) << file << ": no normals, flat";
     }
     Scene gltf = sceneWithMesh(writeGltf());
     EXPECT_EQ(corners(gltf, 2), corners(obj)) << "the node's translation places the mesh";
@@ -162,7 +162,7 @@ TEST(MeshFiles, PlyAndGltfGiveTheObjsTriangles) {
 TEST(MeshFiles, PlyNormalsShadeSmooth) {
     Scene ply = sceneWithMesh(writeAsciiPly(true));
     ASSERT_EQ(ply.primitives.size(), 4u);
-    for (const Primitive& p : ply.primitives) EXPECT_EQ(p.smooth, 1);
+    for (const Primitive& p : ply.primitives) EXPECT_EQ(p.attributes & PRIMITIVE_SMOOTH, PRIMITIVE_SMOOTH);
 }
 
 TEST(MeshFiles, BadFilesAreRefusedNamingTheFile) {

@@ -96,7 +96,7 @@ TEST(MeshLights, ATriangleIsChosenByAreaAndTheNumberStaysUniform) {
 TEST(MeshLights, ShadowRaysGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(meshLightScene("rays", "fixed").dump(), "mesh-light.json");
     Renderer renderer(scene, scene.render, context());
-    IntegralAgreement agreement = compareWithTheIntegral(scene, renderScene(renderer));
+    IntegralAgreement agreement = compareWithTheIntegral(scene, renderToEnd(renderer));
     std::printf("mesh light, shadow rays: mean ratio %.4f, worst 8x8 block %.4f off\n", agreement.meanRatio,
                 agreement.worstBlock);
     EXPECT_NEAR(agreement.meanRatio, 1.0, 0.01);
@@ -107,7 +107,7 @@ TEST(MeshLights, ShadowRaysGiveTheIntegratedIrradiance) {
 TEST(MeshLights, PhotonsFromTheMeshGiveTheIntegratedIrradiance) {
     Scene scene = parseScene(meshLightScene("photons", "stochastic").dump(), "mesh-light.json");
     Renderer renderer(scene, scene.render, context());
-    double ratio = compareWithTheIntegral(scene, renderScene(renderer)).ratioOfSums;
+    double ratio = compareWithTheIntegral(scene, renderToEnd(renderer)).ratioOfSums;
     std::printf("mesh light, photons: ratio of sums %.4f\n", ratio);
     EXPECT_NEAR(ratio, 1.0, 0.03);
 }

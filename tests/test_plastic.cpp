@@ -12,6 +12,7 @@
 
 #include "kernels/shared/materials.h"
 #include "opencl_fixture.h"
+#include "render_to_end.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 
@@ -50,14 +51,6 @@ Material loadPlastic(double albedo, double ior) {
     json scene = floorScene(plastic(albedo, ior), {{"type", "point"}, {"position", {0, 2, 0}}, {"intensity", {1, 1, 1}}},
                             "fixed", "rays");
     return parseScene(scene.dump(), "plastic.json").materials[0];
-}
-
-Image renderScene(const Scene& scene) {
-    Renderer renderer(scene, scene.render, context());
-    renderer.begin();
-    while (renderer.step(0) > 0) {
-    }
-    return renderer.snapshot();
 }
 
 // The floor point a pixel centre's ray meets, in double, and the unit vector from it to the eye.
@@ -124,7 +117,7 @@ TEST(Plastic, SamplingConservesEnergyAndKeepsTheBasesShare) {
             double sum = 0, sum2 = 0;
             for (int i = 0; i < n; ++i) {
                 PathSampler sampler = randomPathSampler(rngCreate(11, uint64_t(i)));
-                MaterialSample s = sampleMaterial(&m, wo, normal, 1, 0.5f, 0.5f, &sampler);
+                MaterialSample s = sampleMaterial(&m, wo, normal, 1, XYZ(m.color), &sampler);
                 ASSERT_GE(s.direction.y, 0.0f);
                 sum += s.weight.x;
                 sum2 += double(s.weight.x) * s.weight.x;
@@ -143,7 +136,7 @@ TEST(Plastic, PhotonAndEyeWeightsAreOneReciprocalBsdf) {
     Material m = loadPlastic(0.6, 1.4);
     float3 normal = vector3(0, 1, 0);
     auto eyeBsdf = [&](float3 wo, float3 wi) {
-        float3 weight = hitPointWeight(&m, 0.5f, 0.5f) * materialResponse(&m, normal, wo, wi);
+        float3 weight = hitPointWeight(&m, XYZ(m.color)) * materialResponse(&m, normal, wo, wi);
         return double(weight.x) * (1 - hitPointCoatReflectance(&m, wo, normal));
     };
     std::mt19937_64 random(5);
@@ -153,7 +146,7 @@ TEST(Plastic, PhotonAndEyeWeightsAreOneReciprocalBsdf) {
         double cosine = 0.02 + 0.98 * uniform(random), phi = 2 * M_PI * uniform(random);
         float3 wo = vector3(std::sqrt(1 - cosine * cosine) * std::cos(phi), cosine, std::sqrt(1 - cosine * cosine) * std::sin(phi));
         PathSampler sampler = randomPathSampler(rngCreate(3, uint64_t(i)));
-        MaterialSample s = sampleMaterial(&m, wo, normal, 1, 0.5f, 0.5f, &sampler);
+        MaterialSample s = sampleMaterial(&m, wo, normal, 1, XYZ(m.color), &sampler);
         if (std::fabs(s.direction.y - cosine) < 1e-6 && s.weight.x == m.coat.x) continue; // the coat's mirror branch
         double photonBsdf = s.weight.x * (1 - fresnel(cosine, 1.4)) / M_PI;
         EXPECT_NEAR(photonBsdf, eyeBsdf(wo, s.direction), 1e-5 * photonBsdf + 1e-7);
@@ -179,7 +172,7 @@ TEST_P(PlasticFloor, UnderAPointLightMatchesTheClosedForm) {
                            eye, direct);
     Scene scene = parseScene(file.dump(), "plastic.json");
     double coatW = scene.materials[0].coat.w;
-    Image image = renderScene(scene);
+    Image image = renderToEnd(scene);
     double sum = 0, expectedSum = 0, worst = 0;
     for (int by = 0; by < 8; ++by)
         for (int bx = 0; bx < 8; ++bx) {
@@ -222,7 +215,7 @@ TEST(Plastic, CoatMirrorsTheSkyWithItsFresnelWeight) {
         file["render"]["photons"] = 65536;
         file["render"]["batch"] = 1024;
         Scene scene = parseScene(file.dump(), "plastic.json");
-        Image image = renderScene(scene);
+        Image image = renderToEnd(scene);
         double worst = 0;
         for (int y = 0; y < 32; y += 3)
             for (int x = 0; x < 32; x += 3) {

@@ -103,7 +103,7 @@ TEST(ShadingNormals, LoaderKeepsVertexNormalsUnderTransforms) {
     Scene smooth = parseScene(scene.dump(), "normals.json");
     ASSERT_EQ(smooth.primitives.size(), 1u);
     const Primitive& p = smooth.primitives[0];
-    EXPECT_EQ(p.smooth, 1);
+    EXPECT_EQ(p.attributes & PRIMITIVE_SMOOTH, PRIMITIVE_SMOOTH);
     // (1, 1, 1) under scale (2, 1, 1): the inverse transpose gives (1/2, 1, 1), normalised.
     float3 n0 = decodeOctahedral(as_uint(p.a.w));
     double length = std::sqrt(0.25 + 1 + 1);
@@ -118,7 +118,7 @@ TEST(ShadingNormals, LoaderKeepsVertexNormalsUnderTransforms) {
     float3 onEdge = shadingNormal(&p, MAKE_FLOAT3(1, 0.5, 0), geometric);
     EXPECT_NEAR(onEdge.z, 1.0, 1e-5);
     scene["shapes"][0]["face_normals"] = true;
-    EXPECT_EQ(parseScene(scene.dump(), "normals.json").primitives[0].smooth, 0);
+    EXPECT_EQ(parseScene(scene.dump(), "normals.json").primitives[0].attributes & PRIMITIVE_SMOOTH, 0);
     scene["shapes"][0]["face_normals"] = "yes";
     try {
         parseScene(scene.dump(), "normals.json");

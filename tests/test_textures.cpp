@@ -3,13 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 
 #include "kernels/shared/materials.h"
+#include "kernels/shared/textures.h"
 #include "opencl_fixture.h"
+#include "render_to_end.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 
@@ -54,14 +59,6 @@ double floorRadiance(double px, double pz) {
     double dx = kLight[0] - px, dy = kLight[1], dz = kLight[2] - pz, d2 = dx * dx + dy * dy + dz * dz;
     double albedo = checkerboard((pz + 1) / 2, (px + 1) / 2, kScale, 0.8, 0.2);
     return albedo / M_PI * kIntensity * (dy / std::sqrt(d2)) / d2;
-}
-
-Image renderScene(const Scene& scene) {
-    Renderer renderer(scene, scene.render, context());
-    renderer.begin();
-    while (renderer.step(0) > 0) {
-    }
-    return renderer.snapshot();
 }
 
 std::string errorOf(const json& scene) {
@@ -128,11 +125,13 @@ TEST(Textures, LoaderRefusesBadCheckerboards) {
         EXPECT_NE(error.find("textures.json: " + c.expected), std::string::npos) << c.albedo << ": " << error;
     }
 
+    // A checkered mesh needs texture coordinates on every face.
+    std::filesystem::path obj = std::filesystem::path(::testing::TempDir()) / ("checkered-" + std::to_string(getpid()) + ".obj");
+    std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 3 2\n";
     json mesh = floorScene("rays", "fixed");
-    mesh["shapes"][0] = json::parse(R"({"type": "mesh", "file": "never-read.obj", "material": "floor"})");
+    mesh["shapes"][0] = {{"type", "mesh"}, {"file", obj.string()}, {"material", "floor"}};
     std::string error = errorOf(mesh);
-    EXPECT_NE(error.find("shapes[0].material: expected a material without a texture (a checkerboard needs UVs: spheres "
-                         "and quads only, meshes not yet)"),
+    EXPECT_NE(error.find("shapes[0].file: " + obj.string() + ": a face without texture coordinates, under a textured material"),
               std::string::npos)
         << error;
 }
@@ -150,7 +149,7 @@ TEST(Textures, MaterialAlbedoMatchesTheDoubleCheckerboard) {
         m.color1 = float4{0.2f, 0.3f, 0.9f, scale};
         auto check = [&](float u, float v) {
             double expected = checkerboard(u, v, scale, 0.8, 0.2);
-            float3 albedo = materialAlbedo(&m, u, v);
+            float3 albedo = materialAlbedo(&m, u, v, nullptr, nullptr);
             ++compared;
             if (albedo.x != float(expected) || albedo.y != float(expected == 0.8 ? 0.5 : 0.3)) {
                 if (++mismatches < 10) ADD_FAILURE() << "scale " << scale << " at (" << u << ", " << v << ")";
@@ -174,15 +173,15 @@ TEST(Textures, MaterialAlbedoMatchesTheDoubleCheckerboard) {
     Material plain{};
     plain.type = MATERIAL_DIFFUSE;
     plain.color = float4{0.3f, 0.6f, 0.9f, 0};
-    EXPECT_EQ(materialAlbedo(&plain, 0.7f, 0.1f).y, 0.6f);
-    EXPECT_FLOAT_EQ(hitPointWeight(&plain, 0.7f, 0.1f).z, 0.9f / float(M_PI));
+    EXPECT_EQ(materialAlbedo(&plain, 0.7f, 0.1f, nullptr, nullptr).y, 0.6f);
+    EXPECT_FLOAT_EQ(hitPointWeight(&plain, materialAlbedo(&plain, 0.7f, 0.1f, nullptr, nullptr)).z, 0.9f / float(M_PI));
 }
 
 // Fixed eye pass through pixel centres, direct light by one shadow ray: each pixel is the
 // closed form for its floor point, away from the check boundaries.
 TEST(Textures, CheckerboardFloorByShadowRaysPerPixel) {
     Scene scene = parseScene(floorScene("rays", "fixed").dump(), "textures.json");
-    Image image = renderScene(scene);
+    Image image = renderToEnd(scene);
     double worst = 0;
     int compared = 0, dark = 0, bright = 0;
     const double halfPixel = 0.9 * std::tan(M_PI / 6) / 32;
@@ -209,7 +208,7 @@ TEST(Textures, CheckerboardFloorByShadowRaysPerPixel) {
 // estimate's blur across check boundaries leaves unchanged to first order.
 TEST(Textures, CheckerboardFloorByPhotonsOnAverage) {
     Scene scene = parseScene(floorScene("photons", "stochastic").dump(), "textures.json");
-    Image image = renderScene(scene);
+    Image image = renderToEnd(scene);
     double sum = 0, expectedSum = 0;
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) {
@@ -235,7 +234,7 @@ TEST(Textures, CheckerboardSphereShowsBothColours) {
       "lights": [{"type": "point", "position": [0.5, 1, 4], "intensity": [10, 10, 10]}],
       "render": {"photons": 10000, "eye": "fixed", "direct": "rays"}})");
     Scene parsed = parseScene(scene.dump(), "ball.json");
-    Image image = renderScene(parsed);
+    Image image = renderToEnd(parsed);
     int red = 0, blue = 0, compared = 0, wrong = 0;
     double t = std::tan(35 * M_PI / 360);
     for (int y = 0; y < 32; ++y)

@@ -32,11 +32,12 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasMaterial(MATERIAL_DIELECTRIC), "HAS_GLASS", "a shape is a dielectric (glass)");
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
     add(scene.hasMaterial(MATERIAL_PLASTIC), "HAS_PLASTIC", "a shape is plastic (a diffuse base under a coat)");
-    add(scene.hasTexture(), "HAS_TEXTURES", "a diffuse albedo is a checkerboard (texture coordinates at every hit)");
+    add(scene.hasTexture(), "HAS_TEXTURES", "an albedo is a checkerboard or an image (texture coordinates at every hit)");
+    add(!scene.triangleUvs.empty(), "HAS_MESH_UVS", "a textured mesh has texture coordinates");
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
     add(scene.hasLight(LIGHT_MESH), "HAS_MESH_LIGHTS", "a mesh emits light");
-    add(std::any_of(scene.primitives.begin(), scene.primitives.end(), [](const Primitive& p) { return p.smooth != 0; }),
+    add(std::any_of(scene.primitives.begin(), scene.primitives.end(), [](const Primitive& p) { return (p.attributes & PRIMITIVE_SMOOTH) != 0; }),
         "HAS_SHADING_NORMALS", "a mesh has vertex normals (smooth shading)");
     add(scene.hasLight(LIGHT_SPOT), "HAS_SPOT_LIGHTS", "the scene has spot lights");
     add(scene.hasLight(LIGHT_DIRECTIONAL), "HAS_DIRECTIONAL_LIGHTS", "the scene has directional lights");

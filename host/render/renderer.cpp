@@ -80,6 +80,9 @@ void Renderer::begin() {
     primitives_ = upload("primitives", bvh_.primitives);
     bvhNodes_ = upload("the scene BVH", bvh_.nodes);
     materials_ = upload("materials", scene_.materials);
+    triangleUvs_ = upload("texture coordinates", scene_.triangleUvs);
+    textureImages_ = upload("texture images", scene_.textureImages);
+    texels_ = upload("texels", scene_.texels);
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
     lights_ = upload("lights", guide.lights);
     emitterTriangles_ = upload("the emitting meshes' triangles", scene_.emitterTriangles);
@@ -132,7 +135,7 @@ void Renderer::fixedEyePass() {
     for (;;) {
         cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(eyeCounter_, cl_uint(0), 0, sizeof(cl_uint));
-        setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()),
                      camera_, hitPoints, eyeCounter_, capacity, emission_, cl_int(settings_.maxDepth), cl_ulong(settings_.seed),
                      cl_uint(0), eyeCounter_, 0.0f); // the fixed pass reads no states (its R0 is set on the host)
         enqueueKernel(queue, eyeKernel_, pixels);
@@ -160,7 +163,7 @@ void Renderer::stochasticEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = eyeSlots_.size();
     auto start = Clock::now();
-    setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()), camera_,
+    setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()), camera_,
                        eyeOutput_, eyeCounter_, cl_uint(pixels), emission_, cl_int(settings_.maxDepth), cl_ulong(settings_.seed),
                        cl_uint(stats_.eyePasses), stateBuffer_,
                        settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints));
@@ -290,7 +293,7 @@ uint64_t Renderer::step(uint64_t photons) {
             photons = settings_.photons - photonsEmitted_;
         }
     } else if (!hitPoints_.empty()) {
-        setKernelArguments(photonKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+        setKernelArguments(photonKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()),
                      emitterTriangles_, emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
                      hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
                      cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),

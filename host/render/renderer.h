@@ -108,6 +108,7 @@ private:
     size_t kdNodeCapacity_ = 0;               // nodes kdNodes_ and kdMaxRadius2_ can hold
 
     cl::Buffer primitives_, bvhNodes_, materials_, lights_, emitterTriangles_, emissionCones_, specularSpheres_, camera_;
+    cl::Buffer triangleUvs_, textureImages_, texels_;
     int specularSphereCount_ = 0;
     // directSum_: per statistics, direct light by rays summed over calls; emission_: per pixel,
     // lights seen by eye paths (summed over the stochastic eye passes).

@@ -30,14 +30,17 @@ void loadAssimpMesh(const std::string& file, MeshBuilder& builder, const std::fu
             const aiFace& face = mesh->mFaces[f];
             if (face.mNumIndices != 3) continue; // points and lines: nothing to hit
             glm::dvec3 positions[3], normals[3];
+            glm::dvec2 uvs[3];
+            const aiVector3D* texcoords = mesh->mTextureCoords[0];
             for (int k = 0; k < 3; ++k) {
                 unsigned index = face.mIndices[k];
                 if (index >= mesh->mNumVertices) fail("face " + std::to_string(f) + " refers to a missing vertex");
                 const aiVector3D& v = mesh->mVertices[index];
                 positions[k] = glm::dvec3(v.x, v.y, v.z);
                 if (mesh->mNormals) normals[k] = glm::dvec3(mesh->mNormals[index].x, mesh->mNormals[index].y, mesh->mNormals[index].z);
+                if (texcoords) uvs[k] = glm::dvec2(texcoords[index].x, texcoords[index].y);
             }
-            builder.add(positions, mesh->mNormals ? normals : nullptr);
+            builder.add(positions, mesh->mNormals ? normals : nullptr, texcoords ? uvs : nullptr);
         }
     }
 }

@@ -50,15 +50,24 @@ void parseComplexIndex(const Field& m, Material& material) {
 // Beyond a million checks per unit of u, the checks' indices stop being exact in float.
 constexpr double kMaxCheckerboardScale = 1e6;
 
-// A diffuse albedo: 3 components, or {"checkerboard": {"color0", "color1", "scale"}} with
-// Mitsuba's defaults (0.4 and 0.2 grey) and 2 checks per unit of u and v (2 x 2 on a quad).
-void parseAlbedo(const Field& albedo, Material& material) {
+// A diffuse albedo: 3 components, {"texture": "file.png"} (an image), or
+// {"checkerboard": {"color0", "color1", "scale"}} with Mitsuba's defaults (0.4 and 0.2 grey)
+// and 2 checks per unit of u and v (2 x 2 on a quad).
+void parseAlbedo(const Field& albedo, Material& material, Scene& scene) {
     if (!albedo.value().is_object()) {
         material.color = toFloat4(albedo.color(1));
         return;
     }
-    albedo.requireObject({"checkerboard"});
-    if (!albedo.has("checkerboard")) albedo.failMissing("checkerboard", "an object with color0, color1 and scale");
+    albedo.requireObject({"checkerboard", "texture"});
+    if (albedo.has("texture") && albedo.has("checkerboard")) albedo["texture"].fail("either a texture or a checkerboard, not both");
+    if (albedo.has("texture")) {
+        material.texture = TEXTURE_IMAGE;
+        material.image = loadTextureImage(scene, albedo["texture"]);
+        material.color = float4{0.5f, 0.5f, 0.5f, 0}; // only where a kernel reads no textures: never
+        return;
+    }
+    if (!albedo.has("checkerboard"))
+        albedo.failMissing("checkerboard", "an object with color0, color1 and scale (or \"texture\": an image file)");
     Field checkerboard = albedo["checkerboard"];
     checkerboard.requireObject({"color0", "color1", "scale"});
     material.texture = TEXTURE_CHECKERBOARD;
@@ -105,7 +114,7 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
             m.requireObject({"type", "albedo"});
             if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1], or {\"checkerboard\": {...}}");
             material.type = MATERIAL_DIFFUSE;
-            parseAlbedo(m["albedo"], material);
+            parseAlbedo(m["albedo"], material, scene);
         } else if (type == "mirror") {
             m.requireObject({"type", "reflectance"});
             material.type = MATERIAL_MIRROR;
@@ -128,7 +137,7 @@ void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, 
             m.requireObject({"type", "albedo", "ior", "specular_reflectance"});
             if (!m.has("albedo")) m.failMissing("albedo", "3 components in [0, 1], or {\"checkerboard\": {...}}");
             material.type = MATERIAL_PLASTIC;
-            parseAlbedo(m["albedo"], material);
+            parseAlbedo(m["albedo"], material, scene);
             // Mitsuba's default: polypropylene (1.49) in air (1.000277).
             material.ior = m.has("ior") ? float(m["ior"].number(0, 10, true, false)) : float(1.49 / 1.000277);
             glm::vec3 specular = m.has("specular_reflectance") ? m["specular_reflectance"].color(1) : glm::vec3(1);

@@ -14,12 +14,17 @@ namespace ppmcl {
 class MeshBuilder {
 public:
     // fail throws the loader's SceneError naming the mesh field and file.
-    MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading,
+    MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading, bool keepUvs,
                 std::function<void(const std::string&)> fail);
 
     // One face in the file's coordinates; normals is null or 3 normals (any length; zero or
-    // non-finite ones leave the face flat).
-    void add(const glm::dvec3 positions[3], const glm::dvec3* normals);
+    // non-finite ones leave the face flat); uvs null or its vertices' texture coordinates,
+    // kept where the builder was asked for them (a textured material).
+    void add(const glm::dvec3 positions[3], const glm::dvec3* normals, const glm::dvec2* uvs);
+
+    // Whether the builder keeps texture coordinates, and whether every face had them.
+    bool keepsUvs() const { return keepUvs_; }
+    bool everyFaceHadUvs() const { return facesWithoutUvs_ == 0; }
 
     // Refuses a mesh that gave no triangle.
     void finish() const;
@@ -29,7 +34,8 @@ private:
     int material_;
     glm::dmat4 toWorld_;
     glm::dmat3 normalMatrix_;
-    bool smoothShading_;
+    bool smoothShading_, keepUvs_;
+    size_t facesWithoutUvs_ = 0;
     std::function<void(const std::string&)> fail_;
     size_t added_ = 0, degenerate_ = 0;
 };

@@ -20,7 +20,7 @@ namespace {
 
 // tinyobjloader reads "nan", "inf" and "0x10" as 0 and wraps a face index past 2^63 into the
 // last vertex, without a word. So the lines it uses (v and f) are checked here first, strictly:
-// every vertex coordinate a finite decimal number, every face index an integer naming a vertex
+// every vertex and texture coordinate a finite decimal number, every face index an integer naming a vertex
 // defined above it (negative: counted back from the last one). Returns the text tinyobjloader
 // then parses: without a byte-order mark, comments or CR line ends, so that what this check
 // read and what it reads are the same lines.
@@ -45,17 +45,18 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
-        if (keyword != "v" && keyword != "f") continue;
+        if (keyword != "v" && keyword != "vt" && keyword != "f") continue;
         auto where = [&](const std::string& what) { fail("line " + std::to_string(number) + ": " + what); };
         int count = 0;
         while (words >> token) {
             ++count;
-            if (keyword == "v") {
+            if (keyword == "v" || keyword == "vt") {
                 double x = 0;
                 const char* begin = token.data() + (token[0] == '+' ? 1 : 0);
                 auto [end, error] = std::from_chars(begin, token.data() + token.size(), x);
                 if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(x))
-                    where("vertex coordinate \"" + token + "\": expected a finite decimal number");
+                    where((keyword == "v" ? "vertex coordinate \"" : "texture coordinate \"") + token +
+                          "\": expected a finite decimal number");
                 continue;
             }
             std::string index = token.substr(0, token.find('/'));
@@ -70,6 +71,7 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
             ++vertices;
         }
         if (keyword == "f" && count < 3) where("a face needs at least 3 vertices");
+        if (keyword == "vt" && count < 2) where("a texture coordinate needs u and v");
     }
     return cleaned;
 }
@@ -84,11 +86,13 @@ void loadObjMesh(const std::string& file, MeshBuilder& builder, const std::funct
     if (!reader.ParseFromString(text, "", config)) fail("not a valid OBJ file: " + reader.Error());
     const auto& positions = reader.GetAttrib().vertices;
     const auto& normals = reader.GetAttrib().normals;
+    const auto& texcoords = reader.GetAttrib().texcoords;
     for (const auto& shape : reader.GetShapes()) {
         const auto& indices = shape.mesh.indices;
         for (size_t f = 0; f + 2 < indices.size(); f += 3) {
             glm::dvec3 v[3], n[3];
-            bool hasNormals = true;
+            glm::dvec2 uv[3];
+            bool hasNormals = true, hasUvs = true;
             for (int k = 0; k < 3; ++k) {
                 int index = indices[f + k].vertex_index;
                 // In size_t: 3 * index overflows int for indices past 715 million (found by the fuzzer).
@@ -99,21 +103,25 @@ void loadObjMesh(const std::string& file, MeshBuilder& builder, const std::funct
                 size_t firstNormal = 3 * size_t(normalIndex);
                 if (normalIndex < 0 || firstNormal + 2 >= normals.size()) hasNormals = false;
                 else n[k] = glm::dvec3(normals[firstNormal], normals[firstNormal + 1], normals[firstNormal + 2]);
+                int uvIndex = indices[f + k].texcoord_index;
+                size_t firstUv = 2 * size_t(uvIndex);
+                if (uvIndex < 0 || firstUv + 1 >= texcoords.size()) hasUvs = false;
+                else uv[k] = glm::dvec2(texcoords[firstUv], texcoords[firstUv + 1]);
             }
-            builder.add(v, hasNormals ? n : nullptr);
+            builder.add(v, hasNormals ? n : nullptr, hasUvs ? uv : nullptr);
         }
     }
 }
 
 } // namespace
 
-MeshBuilder::MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading,
+MeshBuilder::MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading, bool keepUvs,
                          std::function<void(const std::string&)> fail)
     : scene_(scene), material_(material), toWorld_(toWorld),
       // Normals are directions: they move by the inverse transpose of the placement.
-      normalMatrix_(glm::transpose(glm::inverse(glm::dmat3(toWorld)))), smoothShading_(smoothShading), fail_(std::move(fail)) {}
+      normalMatrix_(glm::transpose(glm::inverse(glm::dmat3(toWorld)))), smoothShading_(smoothShading), keepUvs_(keepUvs), fail_(std::move(fail)) {}
 
-void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals) {
+void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals, const glm::dvec2* uvs) {
     glm::vec3 v[3];
     glm::dvec3 n[3];
     bool smooth = smoothShading_ && normals != nullptr;
@@ -141,10 +149,19 @@ void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals) 
     p.edge1 = float4{e1.x, e1.y, e1.z, 0};
     p.edge2 = float4{e2.x, e2.y, e2.z, 0};
     if (smooth) {
-        p.smooth = 1;
+        p.attributes |= PRIMITIVE_SMOOTH;
         p.a.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[0].x, n[0].y, n[0].z)));
         p.edge1.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[1].x, n[1].y, n[1].z)));
         p.edge2.w = as_float(encodeOctahedral(MAKE_FLOAT3(n[2].x, n[2].y, n[2].z)));
+    }
+    if (keepUvs_ && uvs == nullptr) ++facesWithoutUvs_;
+    if (keepUvs_ && uvs != nullptr) {
+        for (int k = 0; k < 3; ++k)
+            if (!(std::isfinite(uvs[k].x) && std::isfinite(uvs[k].y) && std::fabs(uvs[k].x) <= 1e6 && std::fabs(uvs[k].y) <= 1e6))
+                fail_("a texture coordinate that is not a finite number within +-1e6");
+        p.attributes |= int(scene_.triangleUvs.size() + 1) << PRIMITIVE_UV_SHIFT;
+        scene_.triangleUvs.push_back({float4{float(uvs[0].x), float(uvs[0].y), float(uvs[1].x), float(uvs[1].y)},
+                                      float4{float(uvs[2].x), float(uvs[2].y), 0, 0}});
     }
     scene_.primitives.push_back(p);
     ++added_;
@@ -156,6 +173,7 @@ void MeshBuilder::finish() const {
 
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
               const glm::dmat4& toWorld, bool smoothShading) {
+    bool textured = scene.materials[size_t(material)].texture != TEXTURE_NONE;
     auto fail = [&](const std::string& why) {
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
     };
@@ -164,10 +182,13 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
     bool obj = extension == ".obj", assimp = extension == ".ply" || extension == ".gltf" || extension == ".glb";
     if (!obj && !assimp) fail("expected a mesh file ending in .obj, .ply, .gltf or .glb");
     if (!std::filesystem::is_regular_file(file)) fail("no such file; expected a mesh");
-    MeshBuilder builder(scene, material, toWorld, smoothShading, fail);
+    MeshBuilder builder(scene, material, toWorld, smoothShading, textured, fail);
     if (obj) loadObjMesh(file, builder, fail);
     else loadAssimpMesh(file, builder, fail);
     builder.finish();
+    if (!builder.everyFaceHadUvs())
+        fail("a face without texture coordinates, under a textured material (every face needs them: OBJ vt, PLY u v, "
+             "glTF TEXCOORD_0)");
 }
 
 } // namespace ppmcl

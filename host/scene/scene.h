@@ -114,6 +114,10 @@ struct Scene {
     std::vector<Primitive> primitives;
     std::vector<Light> lights; // selectCdf/selectProbability filled in by the loader
     std::vector<EmitterTriangle> emitterTriangles; // of the emitting meshes (Light.firstTriangle)
+    std::vector<TriangleUv> triangleUvs;           // of textured meshes' triangles (Primitive.attributes)
+    std::vector<TextureImage> textureImages;       // Material.image
+    std::vector<float4> texels;                    // linear RGB of every image, one after another
+    std::vector<std::string> textureFiles;         // textureImages' files, so that each is read once
     RenderSettings render;
 
     glm::vec3 boundsLo{0}, boundsHi{0}; // of all geometry and lights

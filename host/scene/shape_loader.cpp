@@ -184,8 +184,6 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
         } else {
             p.material = blackMaterial(scene);
         }
-        if (type == "mesh" && scene.materials[p.material].texture != TEXTURE_NONE)
-            s["material"].fail("a material without a texture (a checkerboard needs UVs: spheres and quads only, meshes not yet)");
         if (type == "sphere") {
             parseSphere(s, scene, p);
             scene.primitives.push_back(p);

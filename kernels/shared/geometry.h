@@ -151,7 +151,7 @@ INLINE void sphereCoordinates(float3 normal, float* u, float* v) {
  * barycentric coordinates on a smooth triangle, else the geometric normal; turned to the
  * geometric normal's side, so that inside and outside stay the geometry's. */
 INLINE float3 shadingNormal(GLOBAL const Primitive* primitive, float3 point, float3 geometric) {
-    if (!primitive->smooth) return geometric;
+    if (!(primitive->attributes & PRIMITIVE_SMOOTH)) return geometric;
     float u, v;
     parallelogramCoordinates(primitive, point, &u, &v);
     v = fmin(v, 1.0f - u);

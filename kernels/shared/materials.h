@@ -183,28 +183,6 @@ INLINE MaterialSample sampleConductorMaterial(GLOBAL const Material* m, float3 w
     return s;
 }
 
-/* floor(x scale) for float x and scale, as if their product were exact: the rounded product
- * reaches an integer n from just below it, which the exact residual (fma) corrects, so a
- * check's boundary lies where u = n / scale exactly, as in a double computation. */
-INLINE float checkIndex(float x, float scale) {
-    float product = x * scale, index = floor(product);
-    return index == product && fma(x, scale, -index) < 0.0f ? index - 1.0f : index;
-}
-
-/* A diffuse surface's albedo at texture coordinates (u, v): the colour, or a checkerboard's
- * (Mitsuba's): color where floor(u scale) + floor(v scale) is even, color1 where it is odd.
- * Kernels without textures (HAS_TEXTURES) read the colour alone. */
-INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v) {
-#if !defined(__OPENCL_VERSION__) || defined(HAS_TEXTURES)
-    if (m->texture == TEXTURE_CHECKERBOARD) {
-        float scale = m->color1.w;
-        int parity = ((int)checkIndex(u, scale) + (int)checkIndex(v, scale)) & 1;
-        return parity ? XYZ(m->color1) : XYZ(m->color);
-    }
-#endif
-    return XYZ(m->color);
-}
-
 /* Plastic (Mitsuba's `plastic` in its default, linear form): a Lambertian base under a smooth
  * dielectric coat of index ior. The coat reflects F(cos theta) as a mirror; light it lets
  * through scatters in the base and between base and coat before it leaves, which coat.w =
@@ -221,8 +199,7 @@ INLINE float plasticCoatReflectance(GLOBAL const Material* m, float cosine) {
  * (weight: its specular reflectance), else cosine-distributed, weight albedo coat.w (1 - F_i)
  * once the (1 - F_o) of the choice cancels. Photons and eye paths alike, the BSDF being
  * reciprocal. */
-INLINE MaterialSample samplePlastic(GLOBAL const Material* m, float3 wo, float3 facing, float u, float v,
-                                    PathSampler* sampler) {
+INLINE MaterialSample samplePlastic(GLOBAL const Material* m, float3 wo, float3 facing, float3 albedo, PathSampler* sampler) {
     if (nextDecision(sampler) < plasticCoatReflectance(m, dot(wo, facing))) {
         MaterialSample s = noSample(reflectDirection(-wo, facing));
         s.weight = XYZ(m->coat);
@@ -230,21 +207,21 @@ INLINE MaterialSample samplePlastic(GLOBAL const Material* m, float3 wo, float3 
     }
     float u1 = nextDecision(sampler), u2 = nextDecision(sampler);
     MaterialSample s = noSample(sampleCosineHemisphere(facing, u1, u2));
-    s.weight = materialAlbedo(m, u, v) * (m->coat.w * (1.0f - plasticCoatReflectance(m, dot(s.direction, facing))));
+    s.weight = albedo * (m->coat.w * (1.0f - plasticCoatReflectance(m, dot(s.direction, facing))));
     return s;
 }
 
-/* The next direction at a surface (texture coordinates u, v), with the numbers it needs from
- * the path's sampler. A kernel holds
+/* The next direction at a surface (albedo: a diffuse or plastic one's there, materialAlbedo in
+ * shared/textures.h), with the numbers it needs from the path's sampler. A kernel holds
  * the cases of the types its scene has (HAS_MIRROR, HAS_CONDUCTOR, HAS_GLASS, HAS_PLASTIC;
  * the host compiles all), so a scene without glass carries no dielectric code. */
-INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3 facing, int entering, float u, float v,
+INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3 facing, int entering, float3 albedo,
                                      PathSampler* sampler) {
     switch ((MaterialType)m->type) {
     case MATERIAL_DIFFUSE: {
         float u1 = nextDecision(sampler), u2 = nextDecision(sampler);
         MaterialSample s = noSample(sampleCosineHemisphere(facing, u1, u2));
-        s.weight = materialAlbedo(m, u, v);
+        s.weight = albedo;
         return s;
     }
     case MATERIAL_MIRROR: {
@@ -268,7 +245,7 @@ INLINE MaterialSample sampleMaterial(GLOBAL const Material* m, float3 wo, float3
         break;
     case MATERIAL_PLASTIC:
 #if !defined(__OPENCL_VERSION__) || defined(HAS_PLASTIC)
-        return samplePlastic(m, wo, facing, u, v, sampler);
+        return samplePlastic(m, wo, facing, albedo, sampler);
 #endif
         break;
     }
@@ -350,15 +327,15 @@ INLINE float hitPointCoatReflectance(GLOBAL const Material* m, float3 wo, float3
 INLINE int materialIsLambertian(GLOBAL const Material* m) { return m->type == MATERIAL_DIFFUSE; }
 
 /* The part of a HitPoint's weight that does not depend on where light comes from: albedo / pi
- * on a diffuse surface (at the hit's texture coordinates u, v); albedo coat.w / pi on plastic
+ * on a diffuse surface (its albedo at the hit); albedo coat.w / pi on plastic
  * (the eye side's 1 - F_o is the eye pass's: hitPointCoatReflectance); the colour of a glossy
  * conductor, whose lobe and Fresnel term materialResponse gives per direction. */
-INLINE float3 hitPointWeight(GLOBAL const Material* m, float u, float v) {
+INLINE float3 hitPointWeight(GLOBAL const Material* m, float3 albedo) {
     switch ((MaterialType)m->type) {
     case MATERIAL_DIFFUSE:
-        return materialAlbedo(m, u, v) * (1.0f / PI_F);
+        return albedo * (1.0f / PI_F);
     case MATERIAL_PLASTIC:
-        return materialAlbedo(m, u, v) * (m->coat.w / PI_F);
+        return albedo * (m->coat.w / PI_F);
     case MATERIAL_CONDUCTOR:
     case MATERIAL_MIRROR:
     case MATERIAL_DIELECTRIC:

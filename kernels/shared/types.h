@@ -22,9 +22,10 @@ typedef enum {
 } MaterialType;
 
 /* Textures of a diffuse albedo (Material.texture): none (the colour), or a checkerboard over
- * the surface's (u, v) (materialAlbedo, kernels/shared/materials.h). */
+ * the surface's (u, v) (materialAlbedo, kernels/shared/textures.h). */
 #define TEXTURE_NONE 0
 #define TEXTURE_CHECKERBOARD 1
+#define TEXTURE_IMAGE 2 /* Material.image: a TextureImage's texels, bilinear, repeating */
 
 #define LIGHT_POINT 0
 #define LIGHT_SPHERE 1 /* a sphere light (lights[]), or an emitting sphere shape (isShape) */
@@ -41,10 +42,30 @@ typedef struct {
     int type;
     int material;
     int emitter; /* 0: emits nothing; else 1 + the index of its light (an emitting shape) */
-    /* 1: a triangle with vertex normals (smooth shading), octahedral-encoded in the bits of
-     * a.w, edge1.w and edge2.w (vertices 0, 1, 2: shared/geometry.h); 0: flat. */
-    int smooth;
+    /* Bit 0 (PRIMITIVE_SMOOTH): a triangle with vertex normals (smooth shading),
+     * octahedral-encoded in the bits of a.w, edge1.w and edge2.w (vertices 0, 1, 2:
+     * shared/geometry.h); clear: flat. Above it: 1 + the index of its vertices' texture
+     * coordinates in the TriangleUv array, or 0 (none: u, v are its barycentric coordinates). */
+    int attributes;
 } Primitive;
+
+#define PRIMITIVE_SMOOTH 1
+#define PRIMITIVE_UV_SHIFT 1
+
+/* A mesh triangle's texture coordinates at its vertices 0, 1, 2: (u0, v0, u1, v1), (u2, v2). */
+typedef struct {
+    float4 uv01;
+    float4 uv2;
+} TriangleUv;
+
+/* An image texture: width x height texels from `first` in the texel array, row 0 at the top
+ * (v = 1), linear RGB (sRGB images are decoded when loaded). */
+typedef struct {
+    int first;
+    int width;
+    int height;
+    int unused;
+} TextureImage;
 
 typedef struct {
     float4 color; /* diffuse: albedo; mirror, conductor: reflectance (times the Fresnel term); dielectric: tint per transmission */
@@ -61,7 +82,9 @@ typedef struct {
     int type; /* a MaterialType */
     float ior; /* dielectric, plastic: inside over outside */
     float roughness; /* conductor, dielectric: the GGX alpha; 0 is smooth */
-    int texture; /* diffuse: TEXTURE_NONE or TEXTURE_CHECKERBOARD */
+    int texture; /* diffuse, plastic: TEXTURE_NONE, TEXTURE_CHECKERBOARD or TEXTURE_IMAGE */
+    int image;   /* TEXTURE_IMAGE: the index of its TextureImage */
+    int unused0, unused1, unused2; /* a multiple of 16 bytes */
 } Material;
 
 typedef struct {

@@ -1,0 +1,183 @@
+// Image textures and mesh texture coordinates: the loader (sRGB decoding, refusals), the
+// bilinear repeating lookup against a double computation, and a textured floor rendered as a
+// quad and as a two-triangle OBJ mesh with texture coordinates, against the closed form.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "kernels/shared/textures.h"
+#include "opencl_fixture.h"
+#include "render_to_end.h"
+#include "render/renderer.h"
+#include "scene/scene_loader.h"
+#include "scratch_files.h"
+
+using namespace ppmcl;
+using namespace ppmcl::testing;
+using nlohmann::json;
+
+namespace {
+
+const int kWidth = 4, kHeight = 2;
+// 8-bit sRGB values, row 0 at the top.
+const unsigned char kPixels[kHeight][kWidth][3] = {{{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {128, 128, 128}},
+                                                   {{10, 20, 30}, {200, 100, 50}, {255, 255, 255}, {0, 0, 0}}};
+
+std::filesystem::path directory() {
+    static std::filesystem::path d = freshDirectory("image-textures");
+    return d;
+}
+
+std::string writePng() {
+    std::string path = (directory() / "albedo.png").string();
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::ImageSpec spec(kWidth, kHeight, 3, OIIO::TypeDesc::UINT8);
+    EXPECT_TRUE(out->open(path, spec));
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, kPixels));
+    out->close();
+    return path;
+}
+
+double srgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+
+double texel(int x, int y, int c) {
+    x = ((x % kWidth) + kWidth) % kWidth;
+    y = ((y % kHeight) + kHeight) % kHeight;
+    return srgbToLinear(kPixels[y][x][c] / 255.0);
+}
+
+// Bilinear and repeating, in double: texel centres at ((x + 0.5) / w, 1 - (y + 0.5) / h).
+double bilinear(double u, double v, int c) {
+    u -= std::floor(u);
+    v -= std::floor(v);
+    double x = u * kWidth - 0.5, y = (1 - v) * kHeight - 0.5;
+    int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    double tx = x - x0, ty = y - y0;
+    return (texel(x0, y0, c) * (1 - tx) + texel(x0 + 1, y0, c) * tx) * (1 - ty) +
+           (texel(x0, y0 + 1, c) * (1 - tx) + texel(x0 + 1, y0 + 1, c) * tx) * ty;
+}
+
+// A 2 m floor, (u, v) = ((x + 1) / 2, (z + 1) / 2) as a quad (edge1 along x, edge2 along z),
+// seen straight down from 0.9 m (fov 60, 32 pixels) under a point light.
+json floorScene(const json& floor) {
+    json scene = json::parse(R"({
+      "camera": {"eye": [0, 0.9, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov_y": 60, "width": 32, "height": 32},
+      "lights": [{"type": "point", "position": [0.3, 2, -0.2], "intensity": [5, 5, 5]}],
+      "render": {"photons": 100000, "eye": "fixed", "direct": "rays", "initial_radius": 0.02}})");
+    scene["materials"] = {{"textured", {{"type", "diffuse"}, {"albedo", {{"texture", writePng()}}}}}};
+    scene["shapes"] = {floor};
+    return scene;
+}
+
+json quadFloor() {
+    return {{"type", "quad"}, {"corner", {-1, 0, -1}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 0, 2}}, {"material", "textured"}};
+}
+
+json meshFloor(bool withUvs) {
+    std::filesystem::path file = directory() / (withUvs ? "floor.obj" : "floor-no-uvs.obj");
+    std::ofstream out(file);
+    out << "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n";
+    if (withUvs) out << "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 3/3 2/2\nf 1/1 4/4 3/3\n";
+    else out << "f 1 3 2\nf 1 4 3\n";
+    return {{"type", "mesh"}, {"file", file.string()}, {"material", "textured"}};
+}
+
+std::string errorOf(const json& scene) {
+    try {
+        parseScene(scene.dump(), (directory() / "textures.json").string());
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST(ImageTextures, LoaderDecodesSrgbAndLooksUpBilinearly) {
+    Scene scene = parseScene(floorScene(quadFloor()).dump(), (directory() / "textures.json").string());
+    const Material& m = scene.materials[0];
+    ASSERT_EQ(m.texture, TEXTURE_IMAGE);
+    ASSERT_EQ(scene.textureImages.size(), 1u);
+    EXPECT_EQ(scene.textureImages[0].width, kWidth);
+    EXPECT_EQ(scene.textureImages[0].height, kHeight);
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < kWidth; ++x) {
+            const float4& t = scene.texels[size_t(y * kWidth + x)];
+            EXPECT_NEAR(t.x, texel(x, y, 0), 1e-6);
+            EXPECT_NEAR(t.z, texel(x, y, 2), 1e-6);
+        }
+    int compared = 0;
+    for (double u = -1.3; u < 2.4; u += 0.037)
+        for (double v = -0.9; v < 2.1; v += 0.041) {
+            float3 albedo = materialAlbedo(&m, float(u), float(v), scene.textureImages.data(), scene.texels.data());
+            EXPECT_NEAR(albedo.x, bilinear(u, v, 0), 2e-5) << u << ", " << v;
+            EXPECT_NEAR(albedo.y, bilinear(u, v, 1), 2e-5) << u << ", " << v;
+            ++compared;
+        }
+    EXPECT_GT(compared, 5000);
+
+    json twice = floorScene(quadFloor());
+    twice["materials"]["again"] = twice["materials"]["textured"];
+    EXPECT_EQ(parseScene(twice.dump(), (directory() / "textures.json").string()).textureImages.size(), 1u)
+        << "a file two materials name is read once";
+}
+
+TEST(ImageTextures, BadTexturesAreRefused) {
+    json missing = floorScene(quadFloor());
+    missing["materials"]["textured"]["albedo"]["texture"] = "nowhere.png";
+    std::string error = errorOf(missing);
+    EXPECT_NE(error.find("materials.textured.albedo.texture: expected a readable image file: "), std::string::npos) << error;
+    EXPECT_NE(error.find("nowhere.png: no such file"), std::string::npos) << error;
+
+    std::string bright = (directory() / "bright.exr").string();
+    auto out = OIIO::ImageOutput::create(bright);
+    OIIO::ImageSpec spec(1, 1, 3, OIIO::TypeDesc::FLOAT);
+    const float value[3] = {0.5f, 1.5f, 0.5f};
+    ASSERT_TRUE(out->open(bright, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, value));
+    out->close();
+    json tooBright = floorScene(quadFloor());
+    tooBright["materials"]["textured"]["albedo"]["texture"] = bright;
+    error = errorOf(tooBright);
+    EXPECT_NE(error.find("texel (0, 0) has 1.5"), std::string::npos) << error;
+
+    json both = floorScene(quadFloor());
+    both["materials"]["textured"]["albedo"]["checkerboard"] = json::object();
+    EXPECT_NE(errorOf(both).find("either a texture or a checkerboard"), std::string::npos) << errorOf(both);
+
+    error = errorOf(floorScene(meshFloor(false)));
+    EXPECT_NE(error.find("a face without texture coordinates, under a textured material"), std::string::npos) << error;
+}
+
+// Shadow rays at each pixel centre's floor point: albedo(u, v) / pi I cos / d^2, the quad's
+// (u, v) its own parameters and the mesh's interpolated from its vertices' vt.
+TEST(ImageTextures, TexturedFloorMatchesTheClosedFormAsQuadAndAsMesh) {
+    for (bool mesh : {false, true}) {
+        Scene scene = parseScene(floorScene(mesh ? meshFloor(true) : quadFloor()).dump(), (directory() / "textures.json").string());
+        EXPECT_EQ(scene.triangleUvs.size(), mesh ? 2u : 0u);
+        Image image = renderToEnd(scene);
+        double worst = 0;
+        int compared = 0;
+        double t = std::tan(M_PI / 6);
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+                double px = 0.9 * t * (2 * (x + 0.5) / 32 - 1), pz = -0.9 * t * (1 - 2 * (y + 0.5) / 32);
+                double u = (px + 1) / 2, v = (pz + 1) / 2;
+                double dx = 0.3 - px, dy = 2, dz = -0.2 - pz, d2 = dx * dx + dy * dy + dz * dz;
+                for (int c = 0; c < 3; ++c) {
+                    double expected = bilinear(u, v, c) / M_PI * 5 * (dy / std::sqrt(d2)) / d2;
+                    worst = std::max(worst, std::fabs(image.pixel(x, y)[c] - expected) / (expected + 1e-3));
+                    ++compared;
+                }
+            }
+        std::printf("%s: worst pixel %.2e off the closed form over %d values\n", mesh ? "mesh" : "quad", worst, compared);
+        EXPECT_LT(worst, 1e-3) << (mesh ? "mesh" : "quad");
+    }
+}
