@@ -17,6 +17,7 @@ find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
+find_package(pugixml CONFIG REQUIRED) # Debian's libpugixml-dev: Mitsuba XML scenes
 find_package(Threads REQUIRED)
 
 # Kernel sources (and the headers they share with the host) are embedded in the binary,
@@ -51,9 +52,16 @@ add_library(ppmcl_scene STATIC
   host/scene/transform.cpp
   host/scene/mesh_loader.cpp
   host/scene/settings_table.cpp
+  host/scene/mitsuba/mitsuba_xml.cpp
+  host/scene/mitsuba/xml_reader.cpp
+  host/scene/mitsuba/xml_transform.cpp
+  host/scene/mitsuba/translate_sensor.cpp
+  host/scene/mitsuba/translate_bsdfs.cpp
+  host/scene/mitsuba/translate_shapes.cpp
+  host/scene/mitsuba/translate_emitters.cpp
   host/cli/units.cpp)
 target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
-target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
+target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader pugixml::pugixml)
 
 add_library(ppmcl_core STATIC
   host/accel/bvh.cpp
@@ -78,7 +86,8 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
-               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/render_flags.cpp host/cli/gnuplot.cpp)
+               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/convert_command.cpp host/cli/render_flags.cpp
+               host/cli/gnuplot.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)

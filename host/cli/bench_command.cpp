@@ -324,7 +324,7 @@ std::string printBudgetRows(const std::vector<Row>& rows, const std::vector<Conf
 
 int runBench(BenchOptions o) {
     bool byTime = !o.time.empty();
-    Scene scene = loadScene(o.scenePath);
+    Scene scene = loadScene(o.scenePath, o.flags.sceneOptions());
     o.flags.apply(scene.render);
     std::vector<Configuration> configs = configurations(scene.render, o.compare);
     if (!o.photons.empty() && byTime) throw UsageError("--photons and --time: give one budget list, not both");
@@ -418,7 +418,7 @@ int runBench(BenchOptions o) {
 void addBenchCommand(CLI::App& app, std::function<int()>& run) {
     auto options = std::make_shared<BenchOptions>();
     CLI::App* sub = app.add_subcommand("bench", "Run time against error, against a reference image");
-    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("scene", options->scenePath, "scene file (JSON, or Mitsuba 3 XML)")->required();
     sub->add_option("--reference", options->referencePath, "reference image (EXR linear, or PNG sRGB), same resolution")
         ->required()
         ->check(nonEmpty("an image file"));

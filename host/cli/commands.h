@@ -50,5 +50,6 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run);
 void addCompareCommand(CLI::App& app, std::function<int()>& run);
 void addBenchCommand(CLI::App& app, std::function<int()>& run);
 void addTuneCommand(CLI::App& app, std::function<int()>& run);
+void addConvertCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace ppmcl

@@ -18,12 +18,12 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
     };
     auto options = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand("info", "Describe a scene and the kernels it will get");
-    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("scene", options->scenePath, "scene file (JSON, or Mitsuba 3 XML)")->required();
     addDeviceOption(sub, options->device);
     options->flags.add(sub);
     sub->callback([options, &run] {
         run = [options]() -> int {
-            Scene scene = loadScene(options->scenePath);
+            Scene scene = loadScene(options->scenePath, options->flags.sceneOptions());
             options->flags.apply(scene.render);
             const RenderSettings& s = scene.render;
             std::cout << "scene:      " << scene.path << "\n"

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     ppmcl::addCompareCommand(app, run);
     ppmcl::addBenchCommand(app, run);
     ppmcl::addTuneCommand(app, run);
+    ppmcl::addConvertCommand(app, run);
     // CLI11 reads "--no-skip=" as the bare flag (all): an empty value must be refused instead.
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--no-skip=") {

@@ -75,7 +75,7 @@ void printFigures(const RenderStats& stats, double total) {
 
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
-    Scene scene = loadScene(scenePath);
+    Scene scene = loadScene(scenePath, flags.sceneOptions());
     std::vector<std::string> targets = outputs;
     flags.apply(scene.render);
     // `--time` alone renders for that long: the scene file's photon count would stop it first.
@@ -205,7 +205,7 @@ int RenderCommand::run() const {
 void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     auto command = std::make_shared<RenderCommand>();
     CLI::App* sub = app.add_subcommand("render", "Render a scene with progressive photon mapping");
-    sub->add_option("scene", command->scenePath, "scene file (JSON)")->required();
+    sub->add_option("scene", command->scenePath, "scene file (JSON, or Mitsuba 3 XML)")->required();
     sub->add_option("-o,--output", command->outputs, "output image(s): .exr (linear float) or .png (sRGB)")
         ->check(nonEmpty("an image path ending in .exr or .png"));
     command->flags.add(sub);

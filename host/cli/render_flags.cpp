@@ -1,5 +1,7 @@
 #include "cli/render_flags.h"
 
+#include <iostream>
+
 #include "scene/settings_table.h"
 
 namespace ppmcl {
@@ -22,7 +24,11 @@ void RenderFlags::add(CLI::App* command) {
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");
+    command->add_flag("--approximate", approximate,
+                      "Mitsuba XML scenes: render what ppmcl cannot by the nearest thing it can, listing each substitution on stderr");
 }
+
+SceneLoadOptions RenderFlags::sceneOptions() const { return {approximate, &std::cerr}; }
 
 void RenderFlags::apply(RenderSettings& s) const {
     for (const auto& [flag, text] : given) {

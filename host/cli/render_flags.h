@@ -7,6 +7,7 @@
 #include <string>
 
 #include "scene/scene.h"
+#include "scene/scene_loader.h"
 #include "scene/settings_table.h"
 
 namespace ppmcl {
@@ -16,12 +17,15 @@ struct RenderFlags {
     bool noDeposits = false;
     bool floatSums = false; // the fallback of devices without fp64 or 64-bit atomics, on any device
     std::vector<std::string> noSkip; // "all" or item names
+    bool approximate = false; // Mitsuba XML: substitute what ppmcl cannot render, listing each on stderr
 
     // Keeps a pointer to this object for the options: call it on an object that stays put.
     void add(CLI::App* command);
     bool has(const std::string& flag) const { return given.count(flag) > 0; }
     // Checks and applies the given flags; throws UsageError naming the flag, the value and the range.
     void apply(RenderSettings& settings) const;
+    // How to load the scene: --approximate, and notes on stderr.
+    SceneLoadOptions sceneOptions() const;
 };
 
 // A comma-separated list given to `listFlag`, each item a value of the table's setting

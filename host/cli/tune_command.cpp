@@ -23,6 +23,7 @@ namespace {
 struct TuneOptions {
     std::string scenePath, device, budget = "60s", batches = "64k,256k,1M,4M", workGroups = "0,16,64,256", photons;
     int repeat = 3;
+    bool approximate = false;
 };
 
 std::vector<uint64_t> counts(const char* listFlag, const char* settingFlag, const std::string& list) {
@@ -32,7 +33,7 @@ std::vector<uint64_t> counts(const char* listFlag, const char* settingFlag, cons
 }
 
 int runTune(const TuneOptions& o) {
-    Scene scene = loadScene(o.scenePath);
+    Scene scene = loadScene(o.scenePath, {o.approximate, &std::cerr});
     // Each value is checked against the range render takes, so what tune stores render can use.
     std::vector<uint64_t> batches = counts("batches", "batch", o.batches);
     std::vector<uint64_t> groups = counts("work-groups", "work-group", o.workGroups);
@@ -127,8 +128,10 @@ int runTune(const TuneOptions& o) {
 void addTuneCommand(CLI::App& app, std::function<int()>& run) {
     auto options = std::make_shared<TuneOptions>();
     CLI::App* sub = app.add_subcommand("tune", "Find the fastest batch and work-group size for a device");
-    sub->add_option("scene", options->scenePath, "scene file (JSON)")->required();
+    sub->add_option("scene", options->scenePath, "scene file (JSON, or Mitsuba 3 XML)")->required();
     addDeviceOption(sub, options->device);
+    sub->add_flag("--approximate", options->approximate,
+                  "Mitsuba XML scenes: render what ppmcl cannot by the nearest thing it can, listing each substitution on stderr");
     sub->add_option("--budget", options->budget, "stop measuring after this long (default 60s)")
         ->check(nonEmpty("a duration > 0 such as 60s"));
     sub->add_option("--batches", options->batches, "batch sizes to try (default 64k,256k,1M,4M)")

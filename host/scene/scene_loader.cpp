@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "scene/mitsuba/mitsuba_xml.h"
 #include "scene/scene_fields.h"
 #include "scene/settings_table.h"
 
@@ -444,6 +445,10 @@ Scene parseScene(const std::string& text, const std::string& path) {
     } catch (const json::exception& e) { // parse errors, and numbers beyond double range
         throw SceneError(path + ": not valid JSON: " + e.what());
     }
+    return parseSceneDocument(document, path);
+}
+
+Scene parseSceneDocument(const json& document, const std::string& path) {
     Scene scene;
     scene.path = path;
     Field top(document, "", path);
@@ -481,8 +486,16 @@ Scene parseScene(const std::string& text, const std::string& path) {
     return scene;
 }
 
-Scene loadScene(const std::string& path) {
+Scene loadScene(const std::string& path, const SceneLoadOptions& options) {
     if (path.empty()) throw SceneError("the scene file's path is empty; expected a JSON scene file");
+    if (mitsuba::isMitsubaXml(path)) {
+        json document = mitsuba::translateMitsubaXml(path, options);
+        try {
+            return parseSceneDocument(document, path);
+        } catch (const SceneError& e) {
+            throw SceneError(std::string(e.what()) + " (in the JSON scene the Mitsuba XML translates to: `ppmcl convert` writes it)");
+        }
+    }
     if (std::filesystem::is_directory(path)) throw SceneError(path + ": is a directory; expected a JSON scene file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(path + ": cannot open the scene file");

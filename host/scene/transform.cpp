@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "scene/scene_fields.h"
 
@@ -65,8 +66,15 @@ glm::dmat4 parseRotation(const Field& f) {
     glm::dvec3 axis = f["axis"].dvec3();
     double largest = std::fmax(std::fabs(axis.x), std::fmax(std::fabs(axis.y), std::fabs(axis.z)));
     if (!(largest > 0)) f["axis"].fail("a non-zero axis");
+    return rotation(axis, f["angle"].number(-360, 360, false, false));
+}
+
+} // namespace
+
+glm::dmat4 rotation(glm::dvec3 axis, double degrees) {
+    double largest = std::fmax(std::fabs(axis.x), std::fmax(std::fabs(axis.y), std::fabs(axis.z)));
     axis = glm::normalize(axis / largest);
-    glm::dvec2 cs = cosineSine(f["angle"].number(-360, 360, false, false));
+    glm::dvec2 cs = cosineSine(degrees);
     double c = cs.x, s = cs.y;
     glm::dmat3 r;
     for (int column = 0; column < 3; ++column)
@@ -78,6 +86,8 @@ glm::dmat4 parseRotation(const Field& f) {
     r[0][2] -= s * axis.y, r[1][2] += s * axis.x;
     return glm::dmat4(r);
 }
+
+namespace {
 
 glm::dmat4 parseScale(const Field& f) {
     const char* expected = "a non-zero number or 3 non-zero numbers (negative ones mirror)";
@@ -126,7 +136,7 @@ glm::dmat4 parseTransform(const Field& transform) {
 glm::dvec3 transformPoint(const glm::dmat4& toWorld, glm::dvec3 p) { return glm::dvec3(toWorld * glm::dvec4(p, 1)); }
 glm::dvec3 transformVector(const glm::dmat4& toWorld, glm::dvec3 v) { return glm::dvec3(toWorld * glm::dvec4(v, 0)); }
 
-double uniformScale(const glm::dmat4& toWorld, const Field& transform) {
+std::optional<double> uniformScaleFactor(const glm::dmat4& toWorld) {
     glm::dvec3 columns[3] = {glm::dvec3(toWorld[0]), glm::dvec3(toWorld[1]), glm::dvec3(toWorld[2])};
     double lengths[3], scale = 0;
     for (int k = 0; k < 3; ++k) scale += (lengths[k] = glm::length(columns[k])) / 3;
@@ -137,8 +147,14 @@ double uniformScale(const glm::dmat4& toWorld, const Field& transform) {
         uniform &= std::fabs(lengths[k] - scale) <= tolerance * scale;
         uniform &= std::fabs(glm::dot(columns[k], columns[(k + 1) % 3])) <= tolerance * scale * scale;
     }
-    if (!uniform) transform.fail("a transform with uniform scale (a sphere stays a sphere)");
+    if (!uniform) return std::nullopt;
     return scale;
+}
+
+double uniformScale(const glm::dmat4& toWorld, const Field& transform) {
+    std::optional<double> scale = uniformScaleFactor(toWorld);
+    if (!scale) transform.fail("a transform with uniform scale (a sphere stays a sphere)");
+    return *scale;
 }
 
 glm::vec3 roundToFloat(glm::dvec3 v) {

@@ -2,6 +2,7 @@
 // composed in double into one affine map from the shape's own coordinates to the scene's.
 #pragma once
 #include <glm/glm.hpp>
+#include <optional>
 
 namespace ppmcl::scene_file {
 
@@ -19,6 +20,11 @@ glm::dvec3 transformVector(const glm::dmat4& toWorld, glm::dvec3 v);
 // The factor by which a rotation (or mirroring) and uniform scale multiplies every length;
 // fails at `transform` for a non-uniform scale or a shear, which would not keep a sphere one.
 double uniformScale(const glm::dmat4& toWorld, const Field& transform);
+// The same factor, or nothing for a non-uniform scale or a shear.
+std::optional<double> uniformScaleFactor(const glm::dmat4& toWorld);
+
+// Right-handed rotation by `degrees` about a non-zero `axis` (any length), exact at multiples of 90.
+glm::dmat4 rotation(glm::dvec3 axis, double degrees);
 
 // Rounded to float for the renderer; a component beyond float's range, or NaN from an
 // overflow, becomes infinite, so that the range checks after it refuse it.
