@@ -134,7 +134,8 @@ TEST(MitsubaXml, SamplerAndIntegratorAreNotedOnce) {
                              "<integrator type=\"path\"><integer name=\"max_depth\" value=\"-1\"/></integrator>\n"
                              "<integrator type=\"volpath\"><integer name=\"max_depth\" value=\"6\"/></integrator>");
     EXPECT_EQ(t.scene["render"]["seed"], 7);
-    EXPECT_EQ(t.scene["render"]["max_depth"], 6); // the last integrator counts; the first's -1 went to 32
+    // Mitsuba's max_depth counts segments, ppmcl's vertices: 6 is 5. The last integrator counts; the first's -1 went to 32.
+    EXPECT_EQ(t.scene["render"]["max_depth"], 5);
     auto count = [&](const std::string& what) {
         size_t n = 0;
         for (size_t at = t.notes.find(what); at != std::string::npos; at = t.notes.find(what, at + 1)) ++n;
@@ -142,7 +143,10 @@ TEST(MitsubaXml, SamplerAndIntegratorAreNotedOnce) {
     };
     EXPECT_EQ(count("sample_count"), 1u) << t.notes;
     EXPECT_EQ(count("progressive photon mapping"), 1u) << t.notes;
-    EXPECT_EQ(count("max_depth -1 is ppmcl's largest, 32"), 1u) << t.notes;
+    EXPECT_EQ(count("max_depth -1 (unbounded) is ppmcl's largest, 32"), 1u) << t.notes;
+    EXPECT_EQ(translate("<integrator type=\"path\"><integer name=\"max_depth\" value=\"-1\"/></integrator>").scene["render"]["max_depth"], 32);
+    expectRefusedAt("<integrator type=\"path\">\n<integer name=\"max_depth\" value=\"1\"/></integrator>", "<integer", "max_depth 1");
+    expectRefusedAt("<integrator type=\"path\">\n<integer name=\"max_depth\" value=\"0\"/></integrator>", "<integer", "expected max_depth -1");
 }
 
 TEST(MitsubaXml, DefaultsSubstituteAndUndefinedNamesAreRefused) {

@@ -4,8 +4,9 @@
 <scene version="3.0.0">
     <default name="spp" value="256"/>
 
+    <!-- Mitsuba's max_depth counts path segments, ppmcl's surface vertices: 11 is ppmcl's 10. -->
     <integrator type="path">
-        <integer name="max_depth" value="10"/>
+        <integer name="max_depth" value="11"/>
     </integrator>
 
     <sensor type="perspective">
@@ -24,14 +25,20 @@
         </film>
     </sensor>
 
-    <bsdf type="diffuse" id="white">
-        <rgb name="reflectance" value="0.725, 0.71, 0.68"/>
+    <bsdf type="twosided" id="white">
+        <bsdf type="diffuse">
+            <rgb name="reflectance" value="0.725, 0.71, 0.68"/>
+        </bsdf>
     </bsdf>
-    <bsdf type="diffuse" id="red">
-        <rgb name="reflectance" value="0.63, 0.065, 0.05"/>
+    <bsdf type="twosided" id="red">
+        <bsdf type="diffuse">
+            <rgb name="reflectance" value="0.63, 0.065, 0.05"/>
+        </bsdf>
     </bsdf>
-    <bsdf type="diffuse" id="green">
-        <rgb name="reflectance" value="0.14, 0.45, 0.091"/>
+    <bsdf type="twosided" id="green">
+        <bsdf type="diffuse">
+            <rgb name="reflectance" value="0.14, 0.45, 0.091"/>
+        </bsdf>
     </bsdf>
 
     <shape type="obj">

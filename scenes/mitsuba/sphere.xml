@@ -4,8 +4,9 @@
 <scene version="3.0.0">
     <default name="spp" value="256"/>
 
+    <!-- Mitsuba's max_depth counts path segments, ppmcl's surface vertices: 11 is ppmcl's 10. -->
     <integrator type="ptracer">
-        <integer name="max_depth" value="10"/>
+        <integer name="max_depth" value="11"/>
     </integrator>
 
     <sensor type="perspective">
@@ -25,8 +26,11 @@
         </film>
     </sensor>
 
-    <bsdf type="diffuse" id="floor">
-        <rgb name="reflectance" value="0.75, 0.75, 0.75"/>
+    <!-- Mitsuba's diffuse is black from behind unless twosided; ppmcl's reflects on both sides. -->
+    <bsdf type="twosided" id="floor">
+        <bsdf type="diffuse">
+            <rgb name="reflectance" value="0.75, 0.75, 0.75"/>
+        </bsdf>
     </bsdf>
     <!-- ppmcl's ior is int_ior / ext_ior: 1.5 in vacuum; its tint is the transmittance. -->
     <bsdf type="dielectric" id="green">

@@ -154,12 +154,14 @@ json conductor(Translation& t, Plugin& bsdf) {
     return out;
 }
 
-json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided) {
+json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided, bool insideTwosided = false) {
     Plugin bsdf(t.xml, node);
     std::string type = bsdf.type();
     json out;
     if (type == "diffuse") {
         out = {{"type", "diffuse"}, {"albedo", albedo(t, bsdf, "reflectance", 0.5)}};
+        if (!insideTwosided)
+            t.xml.noteOnce("one-sided diffuse", node, "Mitsuba's diffuse without <twosided> is black from behind; ppmcl's reflects on both sides");
     } else if (type == "dielectric" || type == "roughdielectric" || type == "thindielectric") {
         if (type == "thindielectric")
             t.xml.approximate(node, "thindielectric (a sheet without thickness): ppmcl's glass refracts at every surface",
@@ -182,7 +184,7 @@ json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided
         if (nested.size() > 1)
             t.xml.approximate(nested[1], "a second BSDF for the back: ppmcl's materials are the same on both sides", "the front's");
         std::string ignored;
-        out = translate(t, nested[0], ignored);
+        out = translate(t, nested[0], ignored, true);
         // ppmcl's diffuse (and the plastic's diffuse base) is two-sided already; say what else it wraps.
         if (out["type"] != "diffuse") noteForTwosided = "<twosided> around a " + out["type"].get<std::string>() + ": ppmcl renders it as it is";
     } else {

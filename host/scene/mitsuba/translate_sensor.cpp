@@ -158,20 +158,22 @@ void translateSensor(Translation& t, pugi::xml_node node) {
     sensor.finish();
 }
 
-// ppmcl is the integrator: Mitsuba's max_depth (the longest path, -1 for none) caps ppmcl's
-// max_depth, whose range is 1..32.
+// ppmcl is the integrator. Mitsuba's max_depth counts path segments from the camera (1 sees
+// emitters, 2 adds direct light); ppmcl's counts a light path's surface vertices, so it is
+// Mitsuba's minus 1 (as tools/mitsuba-reference.py derives), within ppmcl's 1..32; -1 is unbounded.
 void translateIntegrator(Translation& t, pugi::xml_node node) {
     Plugin integrator(t.xml, node);
     t.xml.noteOnce("integrator", node, "ppmcl renders by progressive photon mapping, not Mitsuba's " + integrator.type() +
                                            " integrator (its max_depth is kept)");
     if (std::optional<long long> depth = integrator.integer("max_depth")) {
-        long long d = *depth;
-        if (d == -1 || d > 32) {
-            t.xml.note(integrator.at("max_depth"), "max_depth " + std::to_string(d) + " is ppmcl's largest, 32");
-            d = 32;
-        }
+        long long d = *depth == -1 ? 33 : *depth;
         if (d < 1) t.xml.fail(integrator.at("max_depth"), "expected max_depth -1 (unbounded) or >= 1");
-        t.scene["render"]["max_depth"] = uint64_t(d);
+        if (d == 1)
+            t.xml.approximate(integrator.at("max_depth"), "max_depth 1 (emitters seen directly, no light on surfaces): ppmcl lights every surface it sees",
+                              "ppmcl's max_depth 1 (direct light)");
+        if (d > 33) t.xml.note(integrator.at("max_depth"), "max_depth " + std::to_string(d) + " is beyond ppmcl's largest, 32 (Mitsuba's 33)");
+        if (*depth == -1) t.xml.note(integrator.at("max_depth"), "max_depth -1 (unbounded) is ppmcl's largest, 32 (Mitsuba's 33)");
+        t.scene["render"]["max_depth"] = uint64_t(std::clamp(d - 1, 1LL, 32LL));
     }
     integrator.requireDefault("hide_emitters", false, "emitters shown");
     for (const char* name : {"rr_depth", "samples_per_pass", "timeout"})
