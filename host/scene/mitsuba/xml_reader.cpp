@@ -123,7 +123,7 @@ void XmlScene::readFile(const std::string& path, pugi::xml_node includedFrom, in
     for (size_t i = 0; i < file->text.size(); ++i)
         if (file->text[i] == '\n') file->lineStarts.push_back(i + 1);
     pugi::xml_parse_result parsed = file->document.load_buffer(file->text.data(), file->text.size(),
-                                                                pugi::parse_default | pugi::parse_ws_pcdata_single, pugi::encoding_utf8);
+                                                                pugi::parse_default, pugi::encoding_utf8);
     if (!parsed)
         throw SceneError(path + ":" + std::to_string(file->line(parsed.offset)) + ": not well-formed XML: " + parsed.description());
     File& current = *file;
