@@ -59,6 +59,7 @@ add_library(ppmcl_scene STATIC
   host/scene/mitsuba/translate_bsdfs.cpp
   host/scene/mitsuba/translate_shapes.cpp
   host/scene/mitsuba/translate_emitters.cpp
+  host/scene/mitsuba/json_to_xml.cpp
   host/cli/units.cpp)
 target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader pugixml::pugixml)

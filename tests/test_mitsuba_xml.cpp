@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "cli_runner.h"
@@ -245,7 +246,7 @@ TEST(MitsubaXml, TransformsComposeInMitsubasOrder) {
 }
 
 // Everything a loaded scene renders from, compared within float rounding.
-void expectSameScene(const Scene& a, const Scene& b) {
+void expectSameScene(const Scene& a, const Scene& b, bool compareRender = true) {
     auto near3 = [](glm::vec3 x, glm::vec3 y) { return glm::length(x - y) <= 1e-5f * (1 + glm::length(x)); };
     EXPECT_TRUE(near3(a.camera.eye, b.camera.eye));
     EXPECT_TRUE(near3(glm::normalize(a.camera.lookAt - a.camera.eye), glm::normalize(b.camera.lookAt - b.camera.eye)));
@@ -257,13 +258,18 @@ void expectSameScene(const Scene& a, const Scene& b) {
     for (size_t i = 0; i < a.primitives.size(); ++i) {
         const Primitive &p = a.primitives[i], &q = b.primitives[i];
         EXPECT_EQ(p.type, q.type);
-        EXPECT_TRUE(near3({p.a.x, p.a.y, p.a.z}, {q.a.x, q.a.y, q.a.z}) && std::fabs(p.a.w - q.a.w) < 1e-5f) << i;
+        // w: a sphere's radius, or a triangle's packed normals (bits, NaN among them)
+        EXPECT_TRUE(near3({p.a.x, p.a.y, p.a.z}, {q.a.x, q.a.y, q.a.z}) &&
+                    (std::fabs(p.a.w - q.a.w) < 1e-5f || std::memcmp(&p.a.w, &q.a.w, sizeof(float)) == 0)) << i;
         EXPECT_TRUE(near3({p.edge1.x, p.edge1.y, p.edge1.z}, {q.edge1.x, q.edge1.y, q.edge1.z})) << i;
         EXPECT_TRUE(near3({p.edge2.x, p.edge2.y, p.edge2.z}, {q.edge2.x, q.edge2.y, q.edge2.z})) << i;
         const Material &m = a.materials[p.material], &n = b.materials[q.material];
         EXPECT_EQ(m.type, n.type) << i;
         EXPECT_TRUE(near3({m.color.x, m.color.y, m.color.z}, {n.color.x, n.color.y, n.color.z})) << i;
         EXPECT_FLOAT_EQ(m.ior, n.ior) << i;
+        EXPECT_FLOAT_EQ(m.roughness, n.roughness) << i;
+        EXPECT_TRUE(near3({m.eta.x, m.eta.y, m.eta.z}, {n.eta.x, n.eta.y, n.eta.z})) << i;
+        EXPECT_EQ(m.texture, n.texture) << i;
     }
     ASSERT_EQ(a.lights.size(), b.lights.size());
     for (size_t i = 0; i < a.lights.size(); ++i) {
@@ -272,8 +278,52 @@ void expectSameScene(const Scene& a, const Scene& b) {
         EXPECT_TRUE(near3({a.lights[i].position.x, a.lights[i].position.y, a.lights[i].position.z},
                           {b.lights[i].position.x, b.lights[i].position.y, b.lights[i].position.z}));
     }
+    // The image's right, forward x up: up need only lie in the same plane with forward.
+    auto right = [](const CameraSpec& c) { return glm::normalize(glm::cross(c.lookAt - c.eye, c.up)); };
+    EXPECT_TRUE(near3(right(a.camera), right(b.camera)));
+    EXPECT_FLOAT_EQ(a.camera.apertureRadius, b.camera.apertureRadius);
+    EXPECT_NEAR(a.camera.focusDistance, b.camera.focusDistance, 1e-5 * b.camera.focusDistance);
+    if (!compareRender) return;
     EXPECT_EQ(a.render.maxDepth, b.render.maxDepth);
     EXPECT_EQ(a.render.photons, b.render.photons);
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// JSON -> XML -> JSON keeps every scene of the repository that Mitsuba can hold: the geometry,
+// materials (diffuse as twosided, conductors, rough glass), lights, the thin lens, max_depth.
+TEST(MitsubaXml, JsonScenesWrittenAsXmlReadBackAlike) {
+    fs::path directory = freshDirectory("mitsuba-reverse") / "xml";
+    fs::create_directories(directory);
+    for (const char* name : {"sphere", "cornell-box", "glossy-panel", "daylight", "glasses-dof", "tumbler"}) {
+        SCOPED_TRACE(name);
+        std::string source = std::string(PPMCL_SOURCE_DIR) + "/scenes/" + name + ".json";
+        std::string output = (directory / (std::string(name) + ".xml")).string();
+        std::ostringstream notes;
+        std::ofstream(output) << mitsuba::writeMitsubaXml(json::parse(readText(source)), source, output, {false, &notes});
+        Scene original = loadScene(source), back = loadScene(output);
+        expectSameScene(back, original, false);
+        EXPECT_EQ(back.render.maxDepth, original.render.maxDepth);
+    }
+    json lit = json::parse(tinySceneText());
+    lit["lights"] = json::array({{{"type", "sphere"}, {"center", {0, 4, 0}}, {"radius", 0.2}, {"power", {100, 100, 100}}}});
+    std::string source = writeXml("sphere-light.json", lit.dump());
+    try {
+        mitsuba::writeMitsubaXml(lit, source, source + ".xml", {});
+        ADD_FAILURE() << "a sphere light was written";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("lights[0]: a sphere light"), std::string::npos) << e.what();
+    }
+    std::ostringstream notes;
+    std::string xml = mitsuba::writeMitsubaXml(lit, source, source + ".xml", {true, &notes});
+    EXPECT_EQ(xml.find("<emitter"), std::string::npos);
+    EXPECT_NE(notes.str().find("left out of the XML"), std::string::npos);
+    CliResult cli = runPpmcl("convert " + std::string(PPMCL_SOURCE_DIR) + "/scenes/glossy-panel.json -o " + (directory / "cli.xml").string());
+    EXPECT_EQ(cli.exitCode, 0) << cli.output;
+    expectSameScene(loadScene((directory / "cli.xml").string()), loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/glossy-panel.json"), false);
 }
 
 TEST(MitsubaXml, TheRepositorysXmlScenesAreTheirJsonScenes) {
