@@ -335,6 +335,20 @@ TEST(MitsubaXml, TheRepositorysXmlScenesAreTheirJsonScenes) {
     }
 }
 
+TEST(MitsubaXml, EveryXmlSceneOfTheRepositoryLoadsWithoutApproximation) {
+    size_t scenes = 0;
+    for (const fs::directory_entry& entry : fs::directory_iterator(std::string(PPMCL_SOURCE_DIR) + "/scenes/mitsuba")) {
+        if (entry.path().extension() != ".xml") continue;
+        SCOPED_TRACE(entry.path().string());
+        std::ostringstream notes;
+        Scene scene = loadScene(entry.path().string(), {false, &notes});
+        EXPECT_GT(scene.primitives.size(), 0u);
+        EXPECT_EQ(notes.str().find("approximated"), std::string::npos) << notes.str();
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 3u);
+}
+
 TEST(MitsubaXml, ConvertWritesTheTranslationThatRendersAlike) {
     fs::path directory = freshDirectory("mitsuba-convert") / "out";
     fs::create_directories(directory);

@@ -164,7 +164,7 @@ void translateSensor(Translation& t, pugi::xml_node node) {
 void translateIntegrator(Translation& t, pugi::xml_node node) {
     Plugin integrator(t.xml, node);
     t.xml.noteOnce("integrator", node, "ppmcl renders by progressive photon mapping, not Mitsuba's " + integrator.type() +
-                                           " integrator (its max_depth is kept)");
+                                           " integrator (its max_depth maps onto ppmcl's)");
     if (std::optional<long long> depth = integrator.integer("max_depth")) {
         long long d = *depth == -1 ? 33 : *depth;
         if (d < 1) t.xml.fail(integrator.at("max_depth"), "expected max_depth -1 (unbounded) or >= 1");
