@@ -17,7 +17,8 @@ find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
-find_package(assimp CONFIG REQUIRED)
+find_package(assimp CONFIG REQUIRED) # Debian's libassimp-dev: PLY and glTF meshes
+find_package(pugixml CONFIG REQUIRED) # Debian's libpugixml-dev: Mitsuba XML scenes
 find_package(Threads REQUIRED)
 
 # Kernel sources (and the headers they share with the host) are embedded in the binary,
@@ -55,10 +56,18 @@ add_library(ppmcl_scene STATIC
   host/scene/mesh_loader.cpp
   host/scene/assimp_mesh_loader.cpp
   host/scene/settings_table.cpp
+  host/scene/mitsuba/mitsuba_xml.cpp
+  host/scene/mitsuba/xml_reader.cpp
+  host/scene/mitsuba/xml_transform.cpp
+  host/scene/mitsuba/translate_sensor.cpp
+  host/scene/mitsuba/translate_bsdfs.cpp
+  host/scene/mitsuba/translate_shapes.cpp
+  host/scene/mitsuba/translate_emitters.cpp
+  host/scene/mitsuba/json_to_xml.cpp
   host/cli/units.cpp)
 target_include_directories(ppmcl_scene PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
-target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader ${OIIO_LIBRARY}
-                      ${OIIO_UTIL_LIBRARY} PRIVATE assimp::assimp)
+target_link_libraries(ppmcl_scene PUBLIC nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader pugixml::pugixml
+                      ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY} PRIVATE assimp::assimp)
 
 add_library(ppmcl_core STATIC
   host/accel/bvh.cpp
@@ -83,7 +92,8 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
-               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/render_flags.cpp host/cli/gnuplot.cpp)
+               host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/convert_command.cpp host/cli/render_flags.cpp
+               host/cli/gnuplot.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)
