@@ -138,10 +138,17 @@ TEST(MitsubaXmlBsdfs, ConductorsPlasticsAndTwosided) {
                          "<float name=\"alpha_v\" value=\"0.4\"/></bsdf>", true)["roughness"].get<double>(), 0.2, 1e-12);
     json plastic = material("<bsdf type=\"plastic\"><rgb name=\"diffuse_reflectance\" value=\"0.1, 0.2, 0.3\"/><float name=\"int_ior\" value=\"1.6\"/>"
                             "<float name=\"ext_ior\" value=\"1\"/></bsdf>");
-    EXPECT_EQ(plastic, json({{"type", "plastic"}, {"albedo", {0.1, 0.2, 0.3}}, {"ior", 1.6}, {"roughness", 0.0}}));
+    EXPECT_EQ(plastic, json({{"type", "plastic"}, {"albedo", {0.1, 0.2, 0.3}}, {"ior", 1.6}}));
     json defaults = material("<bsdf type=\"plastic\"/>");
     EXPECT_DOUBLE_EQ(defaults["ior"].get<double>(), 1.49 / 1.000277); // polypropylene in air
-    EXPECT_EQ(material("<bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"ggx\"/><float name=\"alpha\" value=\"0.25\"/></bsdf>")["roughness"], 0.25);
+    // ppmcl's plastic is smooth: a rough one is refused, or made smooth under --approximate.
+    const std::string rough = "<bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"ggx\"/><float name=\"alpha\" value=\"0.25\"/></bsdf>";
+    EXPECT_THROW(material(rough), SceneError);
+    std::string substitutions;
+    json smooth = material(rough, true, &substitutions);
+    EXPECT_EQ(smooth["type"], "plastic");
+    EXPECT_FALSE(smooth.contains("roughness"));
+    EXPECT_NE(substitutions.find("roughplastic"), std::string::npos) << substitutions;
     // twosided: ppmcl's diffuse is two-sided already; around anything else it is noted.
     std::string notes;
     EXPECT_EQ(material("<bsdf type=\"twosided\"><bsdf type=\"diffuse\"/></bsdf>", false, &notes)["type"], "diffuse");

@@ -177,7 +177,11 @@ json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided
         out = {{"type", "plastic"}, {"albedo", albedo(t, bsdf, "diffuse_reflectance", 0.5)}, {"ior", relativeIor(bsdf, "polypropylene")}};
         requireUnitSpecular(bsdf, "specular_reflectance");
         bsdf.requireDefault("nonlinear", false, "linear (no internal scattering)");
-        out["roughness"] = type == "roughplastic" ? roughness(bsdf) : 0.0;
+        // ppmcl's plastic is smooth: a rough coat would need Mitsuba's precomputed tables.
+        if (type == "roughplastic") {
+            roughness(bsdf); // read, so its parameters count as understood
+            t.xml.approximate(node, "BSDF type roughplastic: ppmcl's plastic has a smooth coat", "a smooth plastic");
+        }
     } else if (type == "twosided") {
         std::vector<pugi::xml_node> nested = bsdf.objects("bsdf");
         if (nested.empty()) t.xml.fail(node, "expected a nested <bsdf>");
