@@ -144,9 +144,17 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
 #endif
 #ifdef HAS_DIRECTIONAL_LIGHTS
         if (light->type == LIGHT_DIRECTIONAL) {
-            /* E cos from the direction the light comes from, unless anything lies that way. */
+            /* E cos from the direction the light comes from, unless anything lies that way; a
+             * sun's direction is drawn from its cone, each weighted to keep E. */
             float3 towardLight = -light->edge1.xyz;
-            float cosine = receiverCosine(towardLight, normal, shading);
+            float sunWeight = 1.0f;
+            if (light->edge2.x > 0.0f) {
+                float u1, u2;
+                lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
+                towardLight = sampleCone(towardLight, light->edge2.x, u1, u2);
+                sunWeight = sunShadowRayWeight(light);
+            }
+            float cosine = receiverCosine(towardLight, normal, shading) * sunWeight;
             if (cosine <= 0.0f ||
                 traceRay(nodes, primitives, origin, towardLight, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT)
                 continue;

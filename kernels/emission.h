@@ -130,16 +130,25 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
          * sphere, one diameter behind it: every photon carries E pi R^2 / N. An environment's
          * direction is uniform over the sphere, so its photons carry L 4 pi pi R^2 / N. */
         float3 along = light->type == LIGHT_DIRECTIONAL ? light->edge1.xyz : sampleUniformSphere(u1, u2);
-        if (light->type == LIGHT_ENVIRONMENT) {
+        float3 travel = along;
+        float discRadius = light->sceneSphere.w;
+        if (light->type == LIGHT_DIRECTIONAL && light->edge2.x > 0.0f) {
+            /* A sun's direction, uniform in its cone; the disc (facing its axis) grows to cover
+             * the scene along every such direction. */
+            travel = sampleCone(along, light->edge2.x, u1, u2);
+            *flux *= sunDirectionWeight(light, dot(travel, along));
+            discRadius *= light->edge2.y;
+        }
+        if (light->type == LIGHT_ENVIRONMENT || light->edge2.x > 0.0f) {
             u1 = rngNextFloat(rng);
             u2 = rngNextFloat(rng);
         }
         float3 tangent, bitangent;
         orthonormalBasis(along, &tangent, &bitangent);
-        float radius = light->sceneSphere.w * sqrt(u1), phi = 2.0f * PI_F * u2;
+        float radius = discRadius * sqrt(u1), phi = 2.0f * PI_F * u2;
         *origin = light->sceneSphere.xyz - along * (2.0f * light->sceneSphere.w) +
                   (tangent * cos(phi) + bitangent * sin(phi)) * radius;
-        *direction = along;
+        *direction = travel;
         return;
     }
 #endif

@@ -50,11 +50,15 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
         return t;
     }
 #endif
-#ifdef HAS_ENVIRONMENT
-    /* Leaving the scene: the environment's radiance. */
+#if defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
+    /* Leaving the scene: the environment's radiance, and a sun's where the ray is within its disc. */
     if (t == NO_HIT) {
-        for (int i = 0; i < lightCount; ++i)
-            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted = lights[i].radiance.xyz;
+        for (int i = 0; i < lightCount; ++i) {
+            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += lights[i].radiance.xyz;
+            if (lights[i].type == LIGHT_DIRECTIONAL && lights[i].edge2.x > 0.0f &&
+                1.0f + dot(direction, lights[i].edge1.xyz) <= lights[i].edge2.x)
+                *emitted += lights[i].radiance.xyz * lights[i].edge2.z;
+        }
         return t;
     }
 #endif
@@ -159,7 +163,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                     if (followed) pushEyeRay(stack, &stackSize, mirrored);
                     continue;
                 }
-#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT)
+#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
                 if (followed) {
                     int unusedPrimitive;
                     float3 mirroredLight;
@@ -217,7 +221,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         int split = next.otherWeight.x > 0.0f || next.otherWeight.y > 0.0f || next.otherWeight.z > 0.0f;
 #ifdef EYE_STOCHASTIC
         /* One branch, chosen with its probability: the weight keeps its size. */
-#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT)
+#if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
         /* The other branch's first segment, for its emission only (see EyeRay.emissionScale). */
         if (split) {
             int unusedPrimitive;

@@ -41,6 +41,8 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
         "HAS_SHADING_NORMALS", "a mesh has vertex normals (smooth shading)");
     add(scene.hasLight(LIGHT_SPOT), "HAS_SPOT_LIGHTS", "the scene has spot lights");
     add(scene.hasLight(LIGHT_DIRECTIONAL), "HAS_DIRECTIONAL_LIGHTS", "the scene has directional lights");
+    add(std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.type == LIGHT_DIRECTIONAL && l.edge2.x > 0; }),
+        "HAS_SUN_DISCS", "a directional light has an angular diameter (eye rays that leave the scene see its disc)");
     add(scene.hasLight(LIGHT_ENVIRONMENT), "HAS_ENVIRONMENT", "the scene has an environment light (eye rays that leave the scene see it)");
     add(scene.hasEmittingShape(), "HAS_EMITTING_SHAPES", "a shape emits light (eye rays see it where they meet it)");
     EmissionGuide guide = guideEmission(scene, settings.skips, settings.causticBoost);

@@ -39,7 +39,9 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
         // An environment reaches every plane; parallel light every one that faces against it.
         if (l.type == LIGHT_ENVIRONMENT) return true;
         if (l.type == LIGHT_DIRECTIONAL) {
-            if (glm::dot(vec(l.edge1), normal) < 0) return true;
+            // A sun of angular radius theta reaches planes up to theta past facing away.
+            double sine = std::sqrt(double(l.edge2.x) * (2 - l.edge2.x));
+            if (glm::dot(vec(l.edge1), normal) < sine) return true;
             continue;
         }
         float radius = l.type == LIGHT_SPHERE ? l.position.w : 0.0f;

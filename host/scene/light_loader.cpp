@@ -24,6 +24,7 @@ void requireDistantPower(const Field& field, glm::vec3 value, double perArea, co
     }
 }
 
+// (angular_diameter above: degrees, in [0, 30]; the real sun's is about 0.53.)
 const char* const kLightTypes = "\"point\", \"spot\", \"sphere\", \"directional\" or \"environment\"";
 
 // A unit direction from "direction" (a vector) or "look_at" (a point other than `from`).
@@ -65,14 +66,25 @@ void parseSpot(const Field& l, Light& light) {
 // power, E pi R^2 over the disc that covers the scene, is set once the scene is known
 // (finalizeScene); here it only needs to be non-zero where E is.
 void parseDirectional(const Field& l, Light& light, const Scene& scene) {
-    l.requireObject({"type", "direction", "irradiance"});
+    l.requireObject({"type", "direction", "irradiance", "angular_diameter"});
     if (!l.has("irradiance")) l.failMissing("irradiance", "3 components >= 0 (W/m^2)");
     glm::vec3 irradiance = l["irradiance"].color(kMaxPower);
-    requireDistantPower(l["irradiance"], irradiance, 1, scene);
     light.type = LIGHT_DIRECTIONAL;
     light.edge1 = toFloat4(aim(l, glm::vec3(0), false));
     light.radiance = toFloat4(irradiance);
     light.power = light.radiance;
+    double discScale = 1;
+    if (l.has("angular_diameter")) {
+        // A sun of angular radius theta (shared/lights.h): in double, 1 - cos theta without cancellation.
+        double theta = l["angular_diameter"].number(0, 30, false, false) * M_PI / 360;
+        if (theta > 0) {
+            double sinHalf = std::sin(theta / 2);
+            discScale = 2 * std::tan(theta) + 1 / std::cos(theta);
+            light.edge2 = float4{float(2 * sinHalf * sinHalf), float(discScale),
+                                 float(1 / (M_PI * std::sin(theta) * std::sin(theta))), 0};
+        }
+    }
+    requireDistantPower(l["irradiance"], irradiance, discScale * discScale, scene);
 }
 
 // Constant radiance L from every direction that leaves the scene (eye rays see it there). Its

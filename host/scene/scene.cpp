@@ -54,7 +54,8 @@ bool Scene::hasEmittingShape() const {
 }
 
 bool Scene::hasAreaLight() const {
-    return hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD) || hasLight(LIGHT_MESH) || hasLight(LIGHT_ENVIRONMENT);
+    bool sunDisc = std::any_of(lights.begin(), lights.end(), [](const Light& l) { return l.type == LIGHT_DIRECTIONAL && l.edge2.x > 0; });
+    return sunDisc || hasLight(LIGHT_SPHERE) || hasLight(LIGHT_QUAD) || hasLight(LIGHT_MESH) || hasLight(LIGHT_ENVIRONMENT);
 }
 
 bool Scene::canInterreflect() const {
@@ -155,7 +156,9 @@ void finalizeScene(Scene& scene) {
     // An environment's, uniform directions into the same disc: L 4 pi (pi R^2).
     for (Light& l : scene.lights) {
         double disc = M_PI * bounding.radius * bounding.radius;
-        double scale = l.type == LIGHT_DIRECTIONAL ? disc : l.type == LIGHT_ENVIRONMENT ? 4 * M_PI * disc : 0;
+        // A sun's disc outgrows the scene's by edge2.y (shared/lights.h).
+        double sunScale = l.type == LIGHT_DIRECTIONAL && l.edge2.x > 0 ? double(l.edge2.y) * l.edge2.y : 1;
+        double scale = l.type == LIGHT_DIRECTIONAL ? disc * sunScale : l.type == LIGHT_ENVIRONMENT ? 4 * M_PI * disc : 0;
         if (scale > 0) l.power = float4{float(l.radiance.x * scale), float(l.radiance.y * scale), float(l.radiance.z * scale), 0};
     }
     // A light without power emits no photon; keeping it would only give it probability 0.

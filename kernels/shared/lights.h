@@ -8,7 +8,15 @@
  *
  * A directional light sends irradiance E (W/m^2, on a plane facing it) along edge1 (unit, the
  * direction light travels) from infinitely far: its photons start on a disc facing it that
- * covers the bounding sphere of the scene (Light.sceneSphere), so each carries E pi R^2 / N. */
+ * covers the bounding sphere of the scene (Light.sceneSphere), so each carries E pi R^2 / N.
+ * A sun with an angular diameter is a disc of constant radiance L = E / (pi sin^2 theta)
+ * (theta its angular radius) around -edge1: edge2 holds 1 - cos theta, the factor
+ * 2 tan theta + 1 / cos theta by which its photons' disc outgrows R (so that tilted directions
+ * still cover the scene), and L / E (0: a point-like sun, none of this). Photons and shadow
+ * rays take directions uniform in its cone. A shadow ray's estimate L cos_receiver 2 pi
+ * (1 - cos theta) is E cos_receiver / m, m = 1 - (1 - cos theta) / 2 the cone's mean cosine;
+ * a photon crossing the disc facing the axis carries the disc's power times cos_axis / m, the
+ * disc's projected area along its direction: either way E cos phi on a plane at phi, exactly. */
 #ifndef PPMCL_LIGHTS_H
 #define PPMCL_LIGHTS_H
 
@@ -23,6 +31,14 @@ INLINE float spotFalloff(GLOBAL const Light* light, float cosine) {
     if (angle <= beam) return 1.0f;
     return fmax(0.0f, (cutoff - angle) / fmax(cutoff - beam, 1e-7f));
 }
+
+/* The weight of a photon's direction uniform in a sun's cone, at cos = cosine from its axis. */
+INLINE float sunDirectionWeight(GLOBAL const Light* light, float cosine) {
+    return cosine / (1.0f - 0.5f * light->edge2.x);
+}
+
+/* The weight of a shadow ray's direction uniform in a sun's cone (the receiver's cosine apart). */
+INLINE float sunShadowRayWeight(GLOBAL const Light* light) { return 1.0f / (1.0f - 0.5f * light->edge2.x); }
 
 /* The triangle of an emitting mesh that u in [0, 1) falls in, by bisection of the cumulative
  * areas: uniform by area. u comes back rescaled to [0, 1) within the triangle's share, so one
