@@ -3,6 +3,7 @@
  * (the HitPoint's weight times irradiance E) into directSum of its statistics, which no other
  * HitPoint of the same pass shares; the host divides by the number of calls. */
 #include "hitpoint_response.h"
+#include "shared/environment.h"
 #include "shared/geometry.h"
 #include "shared/lights.h"
 #include "shared/optics.h"
@@ -29,6 +30,7 @@ inline float receiverCosine(float3 direction, float3 geometric, float3 shading) 
 }
 
 __kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Material* materials,
+                          __global const TextureImage* textureImages, __global const float4* texels,
                           __global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
                           __global const HitPoint* hitPoints, uint hitPointCount,
                           __global float4* directSum, ulong seed, ulong sampleIndex) {
@@ -132,13 +134,25 @@ __kernel void directLight(__global const Primitive* primitives, __global const B
 #endif
 #ifdef HAS_ENVIRONMENT
         if (light->type == LIGHT_ENVIRONMENT) {
-            /* A cosine-weighted direction: an unshadowed one gives pi L, times the response. */
+            /* Constant: a cosine-weighted direction, which gives pi L unshadowed. An image: a
+             * direction by its luminance, L cos / density. */
             float u1, u2;
             lightSample(hitPoints + i, l, seed, sampleIndex, &rng, &u1, &u2);
-            float3 direction = sampleCosineHemisphere(shading, u1, u2);
+            float3 direction;
+            float3 arriving;
+            if (light->image < 0) {
+                direction = sampleCosineHemisphere(shading, u1, u2);
+                arriving = light->radiance.xyz * PI_F;
+            } else {
+                float density;
+                direction = sampleEnvironment(light, textureImages, texels, u1, u2, &density);
+                float cosine = receiverCosine(direction, normal, shading);
+                if (cosine <= 0.0f || density <= 0.0f) continue;
+                arriving = environmentRadiance(light, textureImages, texels, direction) * (cosine / density);
+            }
             if (dot(direction, normal) <= 0.0f) continue; /* below the surface itself */
             if (traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT) continue;
-            irradiance += light->radiance.xyz * (PI_F * hitPointResponse(hitPoints + i, materials, direction));
+            irradiance += arriving * hitPointResponse(hitPoints + i, materials, direction);
             continue;
         }
 #endif

@@ -4,6 +4,7 @@
 #ifndef PPMCL_EMISSION_H
 #define PPMCL_EMISSION_H
 #include "bounce_guiding.h"
+#include "shared/environment.h"
 #include "shared/geometry.h"
 #include "shared/lights.h"
 #include "shared/optics.h"
@@ -66,6 +67,7 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 }
 
 inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
+                       __global const TextureImage* textureImages, __global const float4* texels,
                        __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        Rng* rng, float3* origin, float3* direction, float3* flux) {
@@ -129,7 +131,17 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
         /* A uniform point of the disc facing the light that covers the scene's bounding
          * sphere, one diameter behind it: every photon carries E pi R^2 / N. An environment's
          * direction is uniform over the sphere, so its photons carry L 4 pi pi R^2 / N. */
-        float3 along = light->type == LIGHT_DIRECTIONAL ? light->edge1.xyz : sampleUniformSphere(u1, u2);
+        float3 along = light->edge1.xyz;
+        if (light->type == LIGHT_ENVIRONMENT) {
+            /* A direction toward the sky by the environment's luminance (uniform if constant):
+             * the photon travels against it, carrying L / density pi R^2 / N. */
+            float density;
+            float3 toSky = sampleEnvironment(light, textureImages, texels, u1, u2, &density);
+            along = -toSky;
+            float3 radiance = environmentRadiance(light, textureImages, texels, toSky);
+            float discArea = PI_F * light->sceneSphere.w * light->sceneSphere.w;
+            *flux = density > 0.0f ? radiance * (discArea / density / light->selectProbability) : (float3)(0.0f);
+        }
         float3 travel = along;
         float discRadius = light->sceneSphere.w;
         if (light->type == LIGHT_DIRECTIONAL && light->edge2.x > 0.0f) {

@@ -5,6 +5,7 @@
  * of its filter, choosing reflection or refraction at glass with the Fresnel probability,
  * so the pixel gets at most one HitPoint per iteration, written to its own slot. */
 #include "shared/camera.h"
+#include "shared/environment.h"
 #include "shared/estimator.h"
 #include "shared/geometry.h"
 #include "shared/materials.h"
@@ -31,7 +32,8 @@ typedef struct {
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
 inline float traceEyeRay(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Light* lights,
-                         int lightCount, float3 origin, float3 direction, int* primitiveIndex, float3* emitted) {
+                         int lightCount, __global const TextureImage* textureImages, __global const float4* texels,
+                         float3 origin, float3 direction, int* primitiveIndex, float3* emitted) {
     float t = traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 0, primitiveIndex);
     *emitted = (float3)(0.0f);
 #ifdef HAS_SPHERE_LIGHTS
@@ -54,7 +56,7 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
     /* Leaving the scene: the environment's radiance, and a sun's where the ray is within its disc. */
     if (t == NO_HIT) {
         for (int i = 0; i < lightCount; ++i) {
-            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += lights[i].radiance.xyz;
+            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += environmentRadiance(lights + i, textureImages, texels, direction);
             if (lights[i].type == LIGHT_DIRECTIONAL && lights[i].edge2.x > 0.0f &&
                 1.0f + dot(direction, lights[i].edge1.xyz) <= lights[i].edge2.x)
                 *emitted += lights[i].radiance.xyz * lights[i].edge2.z;
@@ -126,7 +128,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         EyeRay ray = stack[--stackSize];
         int primitiveIndex;
         float3 lightSeen;
-        float t = traceEyeRay(primitives, nodes, lights, lightCount, ray.origin, ray.direction, &primitiveIndex, &lightSeen);
+        float t = traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, ray.origin, ray.direction, &primitiveIndex, &lightSeen);
         emitted += ray.weight * ray.emissionScale * lightSeen;
         if (t == NO_HIT || primitiveIndex < 0) continue; /* a sphere light (seen, blocking nothing else) or nothing */
         __global const Primitive* primitive = primitives + primitiveIndex;
@@ -167,7 +169,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                 if (followed) {
                     int unusedPrimitive;
                     float3 mirroredLight;
-                    traceEyeRay(primitives, nodes, lights, lightCount, mirrored.origin, mirrored.direction, &unusedPrimitive,
+                    traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, mirrored.origin, mirrored.direction, &unusedPrimitive,
                                 &mirroredLight);
                     emitted += mirrored.weight * coat * mirroredLight;
                 }
@@ -226,7 +228,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         if (split) {
             int unusedPrimitive;
             float3 otherLight;
-            traceEyeRay(primitives, nodes, lights, lightCount, other.origin, other.direction, &unusedPrimitive, &otherLight);
+            traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, other.origin, other.direction, &unusedPrimitive, &otherLight);
             emitted += ray.weight * next.otherWeight * (1.0f - next.branchProbability) * otherLight;
             chosen.emissionScale = next.branchProbability;
         }

@@ -62,7 +62,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
     if (id >= photonCount) return;
     PathSampler sampler = randomPathSampler(rngCreate(seed, firstPhoton + id));
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, emitterTriangles, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
+    emitPhoton(lights, lightCount, emitterTriangles, textureImages, texels, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
                &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 

@@ -56,10 +56,8 @@ Material loadPlastic(double albedo, double ior) {
 // The floor point a pixel centre's ray meets, in double, and the unit vector from it to the eye.
 bool floorPoint(const Scene& scene, int x, int y, double point[3], double toEye[3]) {
     Camera camera = makeCamera(scene.camera);
-    double ndcX = 2.0 * (x + 0.5) / scene.camera.width - 1, ndcY = 1 - 2.0 * (y + 0.5) / scene.camera.height;
-    double d[3] = {camera.forward.x + camera.right.x * ndcX + camera.up.x * ndcY,
-                   camera.forward.y + camera.right.y * ndcX + camera.up.y * ndcY,
-                   camera.forward.z + camera.right.z * ndcX + camera.up.z * ndcY};
+    double d[3];
+    pixelCentreDirection(camera, scene.camera.width, scene.camera.height, x, y, d);
     double eye[3] = {camera.eye.x, camera.eye.y, camera.eye.z};
     if (d[1] >= 0) return false;
     double t = -eye[1] / d[1], length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);

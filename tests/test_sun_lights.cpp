@@ -85,10 +85,8 @@ TEST(SunLights, EyeRaysSeeItsDisc) {
     int inside = 0;
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) {
-            double ndcX = 2.0 * (x + 0.5) / 32 - 1, ndcY = 1 - 2.0 * (y + 0.5) / 32;
-            double d[3] = {camera.forward.x + camera.right.x * ndcX + camera.up.x * ndcY,
-                           camera.forward.y + camera.right.y * ndcX + camera.up.y * ndcY,
-                           camera.forward.z + camera.right.z * ndcX + camera.up.z * ndcY};
+            double d[3];
+            pixelCentreDirection(camera, 32, 32, x, y, d);
             double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             double cosine = (d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2]) / length;
             if (std::fabs(std::acos(std::min(cosine, 1.0)) - theta) < 2e-3) continue; // on the rim, in float

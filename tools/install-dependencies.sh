@@ -3,7 +3,7 @@
 set -eu
 packages="cmake make g++ pkg-config opencl-headers opencl-clhpp-headers ocl-icd-opencl-dev
 pocl-opencl-icd libglm-dev libopenimageio-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
-libtinyobjloader-dev libassimp-dev libpugixml-dev libgtest-dev libbenchmark-dev"
+libtinyobjloader-dev libassimp-dev zlib1g-dev libpugixml-dev libgtest-dev libbenchmark-dev"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

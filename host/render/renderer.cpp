@@ -247,7 +247,8 @@ void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
         // Counted even with no HitPoint: each call is one sample of every pixel's direct light.
         if (!hitPoints_.empty()) {
-            setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, materials_, lights_, cl_int(scene_.lights.size()),
+            setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, materials_, textureImages_, texels_, lights_,
+                               cl_int(scene_.lights.size()),
                                emitterTriangles_, hitPointBuffer_,
                                cl_uint(hitPoints_.size()), directSum_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
             enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());

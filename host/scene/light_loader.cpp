@@ -65,6 +65,43 @@ void parseSpot(const Field& l, Light& light) {
 // Irradiance E on a plane facing the light, along "direction" (the way light travels). Its
 // power, E pi R^2 over the disc that covers the scene, is set once the scene is known
 // (finalizeScene); here it only needs to be non-zero where E is.
+// The sampling CDFs of an environment image (shared/environment.h): each texel's w is its
+// row's cumulative luminance x sin theta, and `height` texels appended after the image hold the
+// rows' marginal CDF. Returns the integral of the radiance over the sphere (per channel).
+glm::dvec3 addEnvironmentDistribution(Scene& scene, int imageIndex) {
+    const TextureImage image = scene.textureImages[size_t(imageIndex)];
+    std::vector<double> rowTotals(size_t(image.height), 0);
+    glm::dvec3 integral(0);
+    for (int y = 0; y < image.height; ++y) {
+        double theta0 = M_PI * y / image.height, theta1 = M_PI * (y + 1) / image.height;
+        double texelSolidAngle = 2 * M_PI / image.width * (std::cos(theta0) - std::cos(theta1));
+        double sine = std::sin(M_PI * (y + 0.5) / image.height), sum = 0;
+        std::vector<double> cumulative(size_t(image.width));
+        for (int x = 0; x < image.width; ++x) {
+            float4& t = scene.texels[size_t(image.first + y * image.width + x)];
+            integral += glm::dvec3(t.x, t.y, t.z) * texelSolidAngle;
+            sum += (0.2126 * t.x + 0.7152 * t.y + 0.0722 * t.z) * sine;
+            cumulative[size_t(x)] = sum;
+        }
+        for (int x = 0; x < image.width; ++x) {
+            float4& t = scene.texels[size_t(image.first + y * image.width + x)];
+            // A black row is never chosen; its CDF is kept uniform so it stays well-formed.
+            t.w = sum > 0 ? float(cumulative[size_t(x)] / sum) : float(x + 1) / image.width;
+            if (x == image.width - 1) t.w = 1;
+        }
+        rowTotals[size_t(y)] = sum;
+    }
+    double total = 0;
+    for (double r : rowTotals) total += r;
+    double running = 0;
+    for (int y = 0; y < image.height; ++y) {
+        running += rowTotals[size_t(y)];
+        float w = y == image.height - 1 ? 1.0f : total > 0 ? float(running / total) : float(y + 1) / image.height;
+        scene.texels.push_back(float4{0, 0, 0, w});
+    }
+    return integral;
+}
+
 void parseDirectional(const Field& l, Light& light, const Scene& scene) {
     l.requireObject({"type", "direction", "irradiance", "angular_diameter"});
     if (!l.has("irradiance")) l.failMissing("irradiance", "3 components >= 0 (W/m^2)");
@@ -90,16 +127,31 @@ void parseDirectional(const Field& l, Light& light, const Scene& scene) {
 // Constant radiance L from every direction that leaves the scene (eye rays see it there). Its
 // power, L pi 4 pi R^2 into the scene's bounding sphere, is set once the scene is known
 // (finalizeScene); here it only needs to be non-zero where L is.
-void parseEnvironment(const Field& l, Light& light, const Scene& scene) {
-    l.requireObject({"type", "radiance"});
-    if (!l.has("radiance")) l.failMissing("radiance", "3 components >= 0 (W/(m^2 sr))");
+void parseEnvironment(const Field& l, Light& light, Scene& scene) {
+    l.requireObject({"type", "radiance", "file", "scale"});
+    if (!l.has("radiance") && !l.has("file"))
+        l.failMissing("radiance", "3 components >= 0 (W/(m^2 sr)), or a \"file\": a latitude-longitude image");
+    if (l.has("radiance") && l.has("file")) l["file"].fail("either a constant radiance or an image file, not both");
+    if (l.has("scale") && !l.has("file")) l["scale"].fail("a scale only with an image \"file\"");
     for (const Light& other : scene.lights)
         if (other.type == LIGHT_ENVIRONMENT) l.fail("at most one environment light (this is the second)");
     light.type = LIGHT_ENVIRONMENT;
-    glm::vec3 radiance = l["radiance"].color(kMaxPower);
-    requireDistantPower(l["radiance"], radiance, 4 * M_PI, scene);
-    light.radiance = toFloat4(radiance);
-    light.power = light.radiance;
+    light.image = -1;
+    if (!l.has("file")) {
+        glm::vec3 radiance = l["radiance"].color(kMaxPower);
+        requireDistantPower(l["radiance"], radiance, 4 * M_PI, scene);
+        light.radiance = toFloat4(radiance);
+        light.power = light.radiance;
+        return;
+    }
+    double scale = l.has("scale") ? l["scale"].number(0, kMaxPower, false, false) : 1.0;
+    light.image = loadTextureImage(scene, l["file"], false);
+    light.radiance = toFloat4(glm::vec3(float(scale)));
+    glm::dvec3 integral = addEnvironmentDistribution(scene, light.image) * scale;
+    // Its power over the disc is the radiance's integral over the sphere times pi R^2.
+    requireDistantPower(l["file"], glm::vec3(integral), 1, scene);
+    light.edge1 = toFloat4(glm::vec3(integral));
+    light.power = light.edge1;
 }
 
 } // namespace

@@ -159,7 +159,10 @@ void finalizeScene(Scene& scene) {
         // A sun's disc outgrows the scene's by edge2.y (shared/lights.h).
         double sunScale = l.type == LIGHT_DIRECTIONAL && l.edge2.x > 0 ? double(l.edge2.y) * l.edge2.y : 1;
         double scale = l.type == LIGHT_DIRECTIONAL ? disc * sunScale : l.type == LIGHT_ENVIRONMENT ? 4 * M_PI * disc : 0;
-        if (scale > 0) l.power = float4{float(l.radiance.x * scale), float(l.radiance.y * scale), float(l.radiance.z * scale), 0};
+        // An environment image's integral over the sphere (edge1, shared/environment.h) replaces 4 pi L.
+        const float4& perArea = l.type == LIGHT_ENVIRONMENT && l.image >= 0 ? l.edge1 : l.radiance;
+        if (l.type == LIGHT_ENVIRONMENT && l.image >= 0) scale = disc;
+        if (scale > 0) l.power = float4{float(perArea.x * scale), float(perArea.y * scale), float(perArea.z * scale), 0};
     }
     // A light without power emits no photon; keeping it would only give it probability 0.
     // Emitting shapes name their light by index, so the indices that remain are renumbered.

@@ -87,8 +87,8 @@ void parseLights(const Field& lights, Scene& scene);
 
 void parseMaterials(const Field& materials, Scene& scene, std::map<std::string, int>& index);
 
-// The image a file field names (relative to the scene file), read into scene.texels once;
-// returns its index in scene.textureImages.
-int loadTextureImage(Scene& scene, const Field& file);
+// The image a file field names (relative to the scene file), read into scene.texels (an
+// albedo's once per file, its texels in [0, 1]); returns its index in scene.textureImages.
+int loadTextureImage(Scene& scene, const Field& file, bool albedo = true);
 
 } // namespace ppmcl::scene_file

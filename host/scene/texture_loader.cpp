@@ -1,6 +1,7 @@
 // Image textures through OpenImageIO: read once per file, as linear RGB. Integer images
 // (PNG, JPEG, 8 or 16 bits) are sRGB-encoded and decoded here, as Mitsuba's bitmap does by
-// default; float images (EXR, HDR) are taken as linear. An albedo must lie in [0, 1].
+// default; float images (EXR, HDR) are taken as linear. An albedo must lie in [0, 1], an
+// environment's radiance need only be finite and >= 0.
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -16,16 +17,18 @@ float srgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 
 
 // Beyond 2^31 texels the kernels' int offsets would wrap.
 constexpr size_t kMaxTexels = size_t(1) << 30;
+// An environment's texels, within float's safe range once summed over the sphere.
+constexpr float kMaxRadiance = 1e30f;
 
 } // namespace
 
-int loadTextureImage(Scene& scene, const Field& field) {
+int loadTextureImage(Scene& scene, const Field& field, bool albedo) {
     std::filesystem::path file = field.string();
     if (file.empty()) field.fail("the path of an image file");
     if (file.is_relative()) file = std::filesystem::path(scene.path).parent_path() / file;
     std::string path = file.lexically_normal().string();
     for (size_t i = 0; i < scene.textureFiles.size(); ++i)
-        if (scene.textureFiles[i] == path) return int(i);
+        if (scene.textureFiles[i] == path && albedo) return int(i); // an environment's texels carry its CDFs: its own copy
     auto fail = [&](const std::string& why) { field.fail("a readable image file: " + path + ": " + why); };
     if (!std::filesystem::is_regular_file(file)) fail("no such file");
     auto input = OIIO::ImageInput::open(path);
@@ -47,15 +50,15 @@ int loadTextureImage(Scene& scene, const Field& field) {
         for (int c = 0; c < 3; ++c) {
             // Grey images give all three channels; alpha and further channels are not read.
             float value = pixels[t * size_t(channels) + size_t(std::min(c, channels >= 3 ? 2 : 0))];
-            if (!(value >= 0 && value <= 1))
+            if (!(value >= 0 && (value <= 1 || !albedo) && value <= kMaxRadiance))
                 fail("texel (" + std::to_string(t % size_t(spec.width)) + ", " + std::to_string(t / size_t(spec.width)) +
-                     ") has " + std::to_string(value) + ": an albedo must lie in [0, 1]");
+                     ") has " + std::to_string(value) + (albedo ? ": an albedo must lie in [0, 1]" : ": expected a radiance >= 0 and finite"));
             rgb[c] = encoded ? srgbToLinear(value) : value;
         }
         scene.texels.push_back(float4{rgb[0], rgb[1], rgb[2], 0});
     }
     scene.textureImages.push_back(image);
-    scene.textureFiles.push_back(path);
+    scene.textureFiles.push_back(albedo ? path : std::string());
     return int(scene.textureImages.size()) - 1;
 }
 

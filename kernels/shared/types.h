@@ -124,7 +124,9 @@ typedef struct {
      * EmitterTriangle array; position is its first vertex, position.w its total area. */
     int firstTriangle;
     int triangleCount;
-    int unused0, unused1; /* a multiple of 16 bytes */
+    /* Environment: its latitude-longitude TextureImage (shared/environment.h), or -1: constant. */
+    int image;
+    int unused; /* a multiple of 16 bytes */
 } Light;
 
 /* A triangle of an emitting mesh, for photons and shadow rays to draw points of the mesh

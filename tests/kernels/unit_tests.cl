@@ -124,7 +124,7 @@ __kernel void emitEach(__global const Light* lights, int lightCount, __global co
     if (i >= count) return;
     Rng rng = rngCreate(seed, (ulong)i);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, 0, cones, 0, 0, 1.0f, &rng, &origin, &direction, &flux);
+    emitPhoton(lights, lightCount, 0, 0, 0, cones, 0, 0, 1.0f, &rng, &origin, &direction, &flux);
     origins[i] = (float4)(origin, 0.0f);
     directions[i] = (float4)(direction, 0.0f);
     fluxes[i] = (float4)(flux, 0.0f);
