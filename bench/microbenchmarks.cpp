@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -116,6 +117,36 @@ void TraceRay(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(TraceRay);
+
+// The scene BVH's build over a height field of 999,698 triangles (the size of
+// tools/make-terrain.py's terrain): --benchmark_filter=BvhBuild --benchmark_repetitions=3.
+void BvhBuild(benchmark::State& state) {
+    const int grid = 708;
+    auto at = [&](int i, int j) {
+        float x = i * 0.03f, z = j * 0.03f;
+        return float4{x, 0.5f * std::sin(0.7f * x) * std::cos(0.5f * z) + 0.05f * std::sin(7.0f * x + 3.0f * z), z, 0};
+    };
+    auto minus = [](float4 a, float4 b) { return float4{a.x - b.x, a.y - b.y, a.z - b.z, 0}; };
+    std::vector<Primitive> triangles;
+    for (int j = 0; j + 1 < grid; ++j)
+        for (int i = 0; i + 1 < grid; ++i) {
+            Primitive t{};
+            t.type = PRIMITIVE_TRIANGLE;
+            t.a = at(i, j);
+            t.edge1 = minus(at(i, j + 1), t.a);
+            t.edge2 = minus(at(i + 1, j + 1), t.a);
+            triangles.push_back(t);
+            t.edge1 = t.edge2;
+            t.edge2 = minus(at(i + 1, j), t.a);
+            triangles.push_back(t);
+        }
+    for (auto _ : state) {
+        Bvh bvh = buildBvh(triangles);
+        benchmark::DoNotOptimize(bvh.nodes.data());
+    }
+    state.SetItemsProcessed(state.iterations() * int64_t(triangles.size()));
+}
+BENCHMARK(BvhBuild)->Unit(benchmark::kMillisecond);
 
 } // namespace
 

@@ -1,54 +1,15 @@
-// The host-built structures against brute force, walked by the shared (C++ and OpenCL) code.
+// The host-built HitPoint kd-tree against brute force, walked by the shared (C++ and OpenCL)
+// code (the scene BVH's tests are in test_bvh.cpp).
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "accel/bvh.h"
 #include "accel/kdtree.h"
 #include "kernels/shared/kdtree.h"
 
 using namespace ppmcl;
 
 static float4 f4(float x, float y, float z, float w = 0) { return float4{x, y, z, w}; }
-
-TEST(Bvh, ClosestHitMatchesBruteForce) {
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(-5, 5), r(0.05f, 0.6f);
-    std::vector<Primitive> primitives;
-    for (int i = 0; i < 300; ++i) {
-        Primitive p{};
-        p.type = i % 3;
-        p.material = i;
-        p.a = f4(u(rng), u(rng), u(rng), r(rng));
-        p.edge1 = f4(r(rng), r(rng), -r(rng));
-        p.edge2 = f4(-r(rng), r(rng), r(rng));
-        primitives.push_back(p);
-    }
-    Bvh bvh = buildBvh(primitives);
-    EXPECT_LE(bvh.depth, 20);
-    int hits = 0;
-    for (int ray = 0; ray < 2000; ++ray) {
-        float3 origin = MAKE_FLOAT3(u(rng) * 2, u(rng) * 2, u(rng) * 2);
-        const Primitive& aim = primitives[rng() % primitives.size()];
-        float3 direction = normalize(XYZ(aim.a) + MAKE_FLOAT3(u(rng), u(rng), u(rng)) * 0.1f - origin);
-        float best = NO_HIT;
-        int bestMaterial = -1;
-        for (const Primitive& p : primitives) {
-            float t = intersectPrimitive(&p, origin, direction, 1e-4f, NO_HIT);
-            if (t < best) { best = t; bestMaterial = p.material; }
-        }
-        int index;
-        float t = traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, direction, 1e-4f, NO_HIT, 0, &index);
-        ASSERT_EQ(t, best) << "ray " << ray;
-        if (best != NO_HIT) {
-            ++hits;
-            EXPECT_EQ(bvh.primitives[index].material, bestMaterial);
-            float anyT = traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, direction, 1e-4f, NO_HIT, 1, &index);
-            EXPECT_NE(anyT, NO_HIT);
-        }
-    }
-    EXPECT_GT(hits, 500); // the test exercises hits, not only misses
-}
 
 TEST(HitPointTree, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
     std::mt19937 rng(3);

@@ -2,18 +2,34 @@
 #pragma once
 #include <vector>
 
-#include "kernels/shared/types.h"
+#include "kernels/shared/geometry.h"
 
 namespace ppmcl {
 
 struct Bvh {
     std::vector<BvhNode> nodes;
     std::vector<Primitive> primitives; // reordered so each leaf owns a contiguous range
-    int depth = 0;
+    int depth = 0;                      // edges from the root to the deepest leaf
 };
 
-// Splits at the centroid median along the longest axis: depth is log2(n / leafSize), far
-// below the device's traversal stack, whatever the input.
-Bvh buildBvh(std::vector<Primitive> primitives, int leafSize = 4);
+enum class BvhSplit {
+    // Binned surface area heuristic (Wald 2007, "On fast construction of SAH-based bounding
+    // volume hierarchies"): the default.
+    SurfaceArea,
+    // Centroid median along the longest axis: the tree before the SAH, kept to compare costs
+    // against and used as the fallback that bounds the depth.
+    Median,
+};
+
+// Nodes are in depth-first order: an interior node's first child follows it, `next` is its
+// second child, and `count` is -1 - the axis it was split along; a leaf owns primitives
+// [next, next + count). The depth never exceeds maxDepth (by default BVH_MAX_DEPTH, the
+// device's traversal stack) whatever the input: near the limit, nodes are halved by count.
+Bvh buildBvh(const std::vector<Primitive>& primitives, BvhSplit split = BvhSplit::SurfaceArea, int maxLeafSize = 8,
+             int maxDepth = BVH_MAX_DEPTH);
+
+// The tree's expected cost for a ray through its root box under the surface area heuristic's
+// model (BVH_TRAVERSAL_COST per node visited, 1 per primitive tested).
+double surfaceAreaCost(const Bvh& bvh);
 
 } // namespace ppmcl

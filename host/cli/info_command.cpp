@@ -43,6 +43,8 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 Renderer renderer(scene, s, opencl);
                 renderer.begin();
                 std::cout << "device:     " << opencl.description().name << "\n"
+                          << "BVH:        " << renderer.bvh().nodes.size() << " nodes, depth " << renderer.bvh().depth << ", built in "
+                          << renderer.stats().bvhSeconds << " s\n"
                           << "HitPoints:  " << renderer.stats().hitPoints << "\n"
                           << "skipped:\n";
                 auto line = [](bool on, const char* what) { std::cout << "  " << (on ? "yes  " : "no   ") << what << "\n"; };

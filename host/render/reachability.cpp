@@ -52,7 +52,7 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
     while (size > 0) {
         const BvhNode& node = bvh_.nodes[stack[--size]];
         if (farthestInFront(node.lo, node.hi, point, normal) <= tolerance) continue;
-        if (node.count > 0) {
+        if (node.count >= 0) { // a leaf (an interior node holds -1 - its split axis)
             for (int i = node.next; i < node.next + node.count; ++i)
                 if (farthestInFront(bvh_.primitives[i], point, normal) > tolerance) return true;
             continue;

@@ -76,6 +76,7 @@ void Renderer::begin() {
 
     start = Clock::now();
     bvh_ = buildBvh(scene_.primitives);
+    stats_.bvhSeconds = secondsSince(start);
     reachability_ = std::make_unique<Reachability>(scene_, bvh_);
     primitives_ = upload("primitives", bvh_.primitives);
     bvhNodes_ = upload("the scene BVH", bvh_.nodes);

@@ -23,6 +23,7 @@ namespace ppmcl {
 struct RenderStats {
     std::string device;
     double compileSeconds = 0;     // building the OpenCL program (cached by the driver later)
+    double bvhSeconds = 0;         // building the scene BVH on the host
     double eyePassSeconds = 0;     // eye rays, HitPoint sort and kd-tree, their direct light (every iteration)
     double photonPassSeconds = 0;  // photon batches, shrink, refit, direct samples
     // Of the stochastic eye passes' time: tracing and reading back, the HitPoint tree (compaction,
@@ -67,6 +68,7 @@ public:
 
     // The last eye pass's HitPoints, in the kd-tree's order.
     const std::vector<HitPoint>& hitPoints() const { return hitPoints_; }
+    const Bvh& bvh() const { return bvh_; }
     bool stochastic() const { return settings_.eye == EyeMode::Stochastic; }
     const RenderSettings& settings() const { return settings_; } // batch resolved (resolvedBatch)
 

@@ -9,6 +9,9 @@
 
 #define NO_HIT 1e30f
 #define BVH_STACK_SIZE 64
+/* The builder keeps every leaf within this many levels of the root (host/accel/bvh.cpp):
+ * a traversal defers at most one node per level, so the stack never overflows. */
+#define BVH_MAX_DEPTH BVH_STACK_SIZE
 
 /* Sphere: the distance is computed from the chord's midpoint (Hearn-Baker form, as in
  * pbrt-v4 and Ray Tracing Gems ch. 7), which stays accurate for rays starting far away. */
@@ -240,7 +243,7 @@ INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primi
     for (;;) {
         GLOBAL const BvhNode* current = nodes + node;
         if (intersectBox(current->lo, current->hi, origin, inverseDirection, closest) != NO_HIT) {
-            if (current->count > 0) {
+            if (current->count >= 0) { /* a leaf; interior nodes hold -1 - their axis */
                 for (int i = current->next; i < current->next + current->count; ++i) {
                     float t = intersectPrimitive(primitives + i, origin, direction, tMin, closest);
                     if (t < closest) {
@@ -250,10 +253,10 @@ INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primi
                     }
                 }
             } else {
-                /* Visit the child nearer along the ray first. */
-                int axis = direction.x * direction.x > direction.y * direction.y
-                               ? (direction.x * direction.x > direction.z * direction.z ? 0 : 2)
-                               : (direction.y * direction.y > direction.z * direction.z ? 1 : 2);
+                /* The first child holds the lower side of the node's split axis: a ray going
+                 * down that axis visits the second first (about 20 % fewer box and primitive
+                 * tests than a fixed order on a terrain, docs/benchmarks.md). */
+                int axis = -1 - current->count;
                 float component = axis == 0 ? direction.x : (axis == 1 ? direction.y : direction.z);
                 int nearChild = node + 1, farChild = current->next;
                 if (component < 0.0f) { int swap = nearChild; nearChild = farChild; farChild = swap; }

@@ -107,8 +107,9 @@ typedef struct {
     float density;         /* selection probability / solid angle (2 pi oneMinusCosMax) */
 } EmissionCone;
 
-/* Scene BVH, depth-first: an inner node's left child follows it, `next` is the right child;
- * a leaf (count > 0) holds primitives [next, next + count) of the reordered array. */
+/* Scene BVH, depth-first: an inner node's left child follows it, `next` is the right child,
+ * and count = -1 - the axis it was split along (x, y, z: -1, -2, -3); a leaf (count >= 0)
+ * holds primitives [next, next + count) of the reordered array. */
 typedef struct {
     float lo[3];
     int next;
