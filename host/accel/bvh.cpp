@@ -18,6 +18,10 @@ constexpr int BinCount = 16;
 // A node visit against one primitive test: the traversal's box test costs about what a
 // triangle test does on the device.
 constexpr double TraversalCost = 1.0;
+// Two primitives share a leaf even where the SAH would split them: a split adds two box tests
+// to rays that mostly meet both (sphere.json's ball and floor: its eye pass traced 11 % slower
+// split), and meshes' SAH leaves hold two triangles anyway.
+constexpr int AlwaysLeaf = 2;
 // Subtrees of fewer primitives are not worth a thread of their own.
 constexpr int ParallelMinimum = 1 << 16;
 
@@ -186,7 +190,8 @@ struct Builder {
         // Bins need a centroid extent whose reciprocal is finite (not 0, nor a denormal).
         if (surfaceArea && count > 1 && std::isfinite(BinCount / size[axis])) {
             SplitChoice choice = count <= BinCount ? bestSweptSplit(range) : bestBinnedSplit(range);
-            if (count <= maxLeafSize && !(choice.cost < count)) return makeLeaf(index, node, begin, count);
+            if (count <= std::min(maxLeafSize, AlwaysLeaf) || (count <= maxLeafSize && !(choice.cost < count)))
+                return makeLeaf(index, node, begin, count);
             if (choice.middle >= 0)
                 return makeInterior(index, node, choice.axis, measure(begin, choice.middle), measure(choice.middle, end), level);
             if (choice.axis >= 0) {
