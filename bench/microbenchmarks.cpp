@@ -1,8 +1,8 @@
 // Microbenchmarks (Google Benchmark) that estimate this machine's limits for what the photon
 // pass does, on the host CPU in plain C++: the per-photon HitPoint update (the same
-// compare-exchange on the count and three double additions), the kd-tree walk, and BVH
-// traversal. Compare their rates with `ppmcl render --stats-json` (photons_accepted / photon
-// pass seconds) and with `--no-deposits`. Run: build/bench/ppmcl_microbenchmarks
+// compare-exchange on the count and three double additions), the kd-tree walk, BVH traversal
+// and the BVH build. Compare their rates with `ppmcl render --stats-json` (photons_accepted /
+// photon pass seconds) and with `--no-deposits`. Run: build/bench/ppmcl_microbenchmarks
 #include <benchmark/benchmark.h>
 
 #include <atomic>

@@ -58,7 +58,7 @@ bool Reachability::canReceiveLight(const HitPoint& h) const {
             continue;
         }
         int index = int(&node - bvh_.nodes.data());
-        if (size + 2 > int(std::size(stack))) return true; // deeper than any median-split BVH: keep it
+        if (size + 2 > int(std::size(stack))) return true; // past this stack (a tree near its 64 levels): keep it
         stack[size++] = node.next;
         stack[size++] = index + 1;
     }

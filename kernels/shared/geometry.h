@@ -240,27 +240,33 @@ INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primi
     int node = 0;
     float closest = tMax;
     *hitPrimitive = -1;
+    if (intersectBox(nodes[0].lo, nodes[0].hi, origin, inverseDirection, closest) == NO_HIT) return NO_HIT;
     for (;;) {
         GLOBAL const BvhNode* current = nodes + node;
-        if (intersectBox(current->lo, current->hi, origin, inverseDirection, closest) != NO_HIT) {
-            if (current->count >= 0) { /* a leaf; interior nodes hold -1 - their axis */
-                for (int i = current->next; i < current->next + current->count; ++i) {
-                    float t = intersectPrimitive(primitives + i, origin, direction, tMin, closest);
-                    if (t < closest) {
-                        closest = t;
-                        *hitPrimitive = i;
-                        if (anyHit) return t;
-                    }
+        if (current->count >= 0) { /* a leaf; interior nodes hold -1 - their split axis */
+            for (int i = current->next; i < current->next + current->count; ++i) {
+                float t = intersectPrimitive(primitives + i, origin, direction, tMin, closest);
+                if (t < closest) {
+                    closest = t;
+                    *hitPrimitive = i;
+                    if (anyHit) return t;
                 }
-            } else {
-                /* The first child holds the lower side of the node's split axis: a ray going
-                 * down that axis visits the second first (about 20 % fewer box and primitive
-                 * tests than a fixed order on a terrain, docs/benchmarks.md). */
-                int axis = -1 - current->count;
-                float component = axis == 0 ? direction.x : (axis == 1 ? direction.y : direction.z);
-                int nearChild = node + 1, farChild = current->next;
-                if (component < 0.0f) { int swap = nearChild; nearChild = farChild; farChild = swap; }
-                if (stackSize < BVH_STACK_SIZE) stack[stackSize++] = farChild;
+            }
+        } else {
+            /* Both children's boxes are tested here: the nearer one the ray enters is visited
+             * next, the other deferred only if the ray enters it too. Every node reached is
+             * one the ray enters, so there are fewer trips round the loop than when each node
+             * tests its own box: on PoCL, a quarter less eye-pass trace time on a 1M-triangle
+             * terrain than visiting by the split axis (docs/benchmarks.md, "Big meshes"). */
+            int nearChild = node + 1, farChild = current->next;
+            float nearEntry = intersectBox(nodes[nearChild].lo, nodes[nearChild].hi, origin, inverseDirection, closest);
+            float farEntry = intersectBox(nodes[farChild].lo, nodes[farChild].hi, origin, inverseDirection, closest);
+            if (farEntry < nearEntry) {
+                int swap = nearChild; nearChild = farChild; farChild = swap;
+                float swapEntry = nearEntry; nearEntry = farEntry; farEntry = swapEntry;
+            }
+            if (nearEntry != NO_HIT) {
+                if (farEntry != NO_HIT && stackSize < BVH_STACK_SIZE) stack[stackSize++] = farChild;
                 node = nearChild;
                 continue;
             }
