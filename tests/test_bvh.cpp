@@ -1,5 +1,5 @@
 // The SAH scene BVH (host/accel/bvh.cpp) against brute force, its structure, its depth on
-// inputs that would make a pure SAH build deeper than the device's traversal stack, and its
+// degenerate inputs (and the fallback that bounds it by the device's traversal stack), and its
 // cost against the median split it replaced. Traversal is the shared (C++ and OpenCL) code.
 #include <gtest/gtest.h>
 
