@@ -62,8 +62,9 @@ void translateShape(Translation& t, pugi::xml_node node) {
         json mesh = {{"type", "mesh"}, {"file", *file}};
         if (shape.has("to_world")) mesh["transform"] = {{"matrix", matrixToJson(toWorld.matrix)}};
         if (std::optional<bool> faceNormals = shape.boolean("face_normals")) mesh["face_normals"] = *faceNormals;
-        // ppmcl meshes carry no texture coordinates yet, so their orientation changes nothing.
-        shape.boolean("flip_tex_coords");
+        // Mitsuba flips v on load by default and puts v = 0 at an image's top; ppmcl keeps the
+        // file's v with v = 0 at the bottom: the same texels. Unflipped, they would differ.
+        shape.requireDefault("flip_tex_coords", true, "flipped");
         if (flip) t.xml.approximate(shape.at("flip_normals"), "flip_normals on a mesh: ppmcl keeps the file's winding", "not flipped");
         shapes.push_back(mesh);
     } else if (type == "sphere") {
