@@ -139,6 +139,8 @@ TEST(MitsubaXmlBsdfs, ConductorsPlasticsAndTwosided) {
     json plastic = material("<bsdf type=\"plastic\"><rgb name=\"diffuse_reflectance\" value=\"0.1, 0.2, 0.3\"/><float name=\"int_ior\" value=\"1.6\"/>"
                             "<float name=\"ext_ior\" value=\"1\"/></bsdf>");
     EXPECT_EQ(plastic, json({{"type", "plastic"}, {"albedo", {0.1, 0.2, 0.3}}, {"ior", 1.6}}));
+    EXPECT_EQ(material("<bsdf type=\"plastic\"><rgb name=\"specular_reflectance\" value=\"0.8, 0.7, 0.6\"/></bsdf>")["specular_reflectance"],
+              json({0.8, 0.7, 0.6}));
     json defaults = material("<bsdf type=\"plastic\"/>");
     EXPECT_DOUBLE_EQ(defaults["ior"].get<double>(), 1.49 / 1.000277); // polypropylene in air
     // ppmcl's plastic is smooth: a rough one is refused, or made smooth under --approximate.

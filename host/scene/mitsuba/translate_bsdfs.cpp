@@ -175,7 +175,8 @@ json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided
         if (type == "roughconductor") out["roughness"] = roughness(bsdf);
     } else if (type == "plastic" || type == "roughplastic") {
         out = {{"type", "plastic"}, {"albedo", albedo(t, bsdf, "diffuse_reflectance", 0.5)}, {"ior", relativeIor(bsdf, "polypropylene")}};
-        requireUnitSpecular(bsdf, "specular_reflectance");
+        // The coat's mirror reflection scaled, as ppmcl's field of the same name.
+        if (std::optional<glm::dvec3> specular = bsdf.color("specular_reflectance")) out["specular_reflectance"] = toJson(*specular);
         bsdf.requireDefault("nonlinear", false, "linear (no internal scattering)");
         // ppmcl's plastic is smooth: a rough coat would need Mitsuba's precomputed tables.
         if (type == "roughplastic") {
