@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "chi_square.h"
 #include "kernels/shared/materials.h"
 #include "opencl_fixture.h"
 #include "render_to_end.h"
@@ -124,6 +125,46 @@ TEST(Plastic, SamplingConservesEnergyAndKeepsTheBasesShare) {
             double coat = fresnel(cosine, 1.5), expected = coat + (1 - coat) * albedo;
             EXPECT_NEAR(mean, expected, 4 * sigma + 2e-4) << "albedo " << albedo << ", cos " << cosine;
         }
+    }
+}
+
+// The directions sampleMaterial draws against plastic's own density: the coat's mirror
+// direction with probability F(cos_o), else cosine-distributed, by Pearson's chi-square over
+// 20 x 40 bins of the hemisphere plus the mirror direction's own bin (tests/chi_square.h).
+TEST(Plastic, SamplingMatchesItsDensity) {
+    Material m = loadPlastic(0.6, 1.5);
+    const int thetaBins = 20, phiBins = 40, n = 400000;
+    for (double cosine : {0.9, 0.4, 0.1}) {
+        float3 wo = vector3(std::sqrt(1 - cosine * cosine), cosine, 0), normal = vector3(0, 1, 0);
+        double coat = fresnel(cosine, 1.5);
+        std::vector<double> expected(thetaBins * phiBins + 1);
+        std::vector<long> observed(expected.size(), 0);
+        for (int i = 0; i < thetaBins; ++i)
+            for (int j = 0; j < phiBins; ++j) {
+                double a = M_PI / 2 * i / thetaBins, b = M_PI / 2 * (i + 1) / thetaBins;
+                expected[size_t(i * phiBins + j)] = n * (1 - coat) * (2 * M_PI / phiBins) / M_PI *
+                                                    (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a)) / 2;
+            }
+        expected.back() = n * coat;
+        for (int k = 0; k < n; ++k) {
+            PathSampler sampler = randomPathSampler(rngCreate(29, uint64_t(k)));
+            MaterialSample s = sampleMaterial(&m, wo, normal, 1, XYZ(m.color), &sampler);
+            bool mirrored = std::fabs(s.direction.y - cosine) < 1e-6 && std::fabs(s.direction.x + wo.x) < 1e-6;
+            if (mirrored) {
+                ++observed.back();
+                continue;
+            }
+            double theta = std::acos(std::min(1.0, double(s.direction.y)));
+            double phi = std::atan2(double(s.direction.z), double(s.direction.x));
+            if (phi < 0) phi += 2 * M_PI;
+            int i = std::min(thetaBins - 1, int(theta / (M_PI / 2) * thetaBins)), j = std::min(phiBins - 1, int(phi / (2 * M_PI) * phiBins));
+            ++observed[size_t(i * phiBins + j)];
+        }
+        int dof;
+        double statistic, p = pearsonPValue(expected, observed, dof, statistic);
+        std::printf("plastic, cos_o %.1f: chi2 %.1f, %d dof, p %.3f; mirrored %.4f (F %.4f)\n", cosine, statistic, dof, p,
+                    double(observed.back()) / n, coat);
+        EXPECT_GT(p, 0.01) << "cos_o " << cosine;
     }
 }
 
