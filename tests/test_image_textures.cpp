@@ -181,3 +181,45 @@ TEST(ImageTextures, TexturedFloorMatchesTheClosedFormAsQuadAndAsMesh) {
         EXPECT_LT(worst, 1e-3) << (mesh ? "mesh" : "quad");
     }
 }
+
+// Mitsuba 3.9.1 (scalar_rgb), rendering a quad whose vertices' v is 0 at its bottom under an
+// image whose top row is red and bottom row blue, shows red at the quad's top from an OBJ and
+// blue from a PLY (it flips an OBJ's v by default, not a PLY's). The same XML files through
+// ppmcl must show the same.
+TEST(ImageTextures, MitsubaXmlMeshesReadTheirImagesAsMitsubaDoes) {
+    std::filesystem::path d = freshDirectory("uv-orientation");
+    // 8 rows, so that bilinear lookups near either edge stay within one colour.
+    unsigned char rows[8][2][3] = {};
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 2; ++x) rows[y][x][y < 4 ? 0 : 2] = 255;
+    auto out = OIIO::ImageOutput::create((d / "tex.png").string());
+    ASSERT_TRUE(out->open((d / "tex.png").string(), OIIO::ImageSpec(2, 8, 3, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, rows));
+    out->close();
+    std::ofstream(d / "quad.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+    std::ofstream(d / "quad.ply") << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                                     "property float u\nproperty float v\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                                     "-1 -1 0 0 0\n1 -1 0 1 0\n1 1 0 1 1\n-1 1 0 0 1\n3 0 1 2\n3 0 2 3\n";
+    for (const char* kind : {"obj", "ply"}) {
+        std::string xml = std::string(R"(<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="60"/><transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film></sensor>
+  <shape type=")") + kind + R"("><string name="filename" value="quad.)" + kind + R"("/><boolean name="face_normals" value="true"/>
+    <bsdf type="twosided"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="tex.png"/>
+    <string name="filter_type" value="nearest"/></texture></bsdf></bsdf></shape>
+  <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+</scene>)";
+        std::filesystem::path file = d / (std::string(kind) + ".xml");
+        std::ofstream(file) << xml;
+        Scene scene = loadScene(file.string(), SceneLoadOptions{true, nullptr});
+        scene.render.photons = 20000;
+        scene.render.eye = EyeMode::Fixed;
+        Image image = renderToEnd(scene);
+        const float* top = image.pixel(8, 4);
+        const float* bottom = image.pixel(8, 11);
+        bool obj = std::string(kind) == "obj";
+        EXPECT_GT(obj ? top[0] : top[2], 0.5f) << kind << ": the quad's top shows the image's " << (obj ? "top (red)" : "bottom (blue)");
+        EXPECT_GT(obj ? bottom[2] : bottom[0], 0.5f) << kind;
+        EXPECT_LT(obj ? top[2] : top[0], 0.05f) << kind;
+    }
+}

@@ -22,6 +22,9 @@ public:
     // kept where the builder was asked for them (a textured material).
     void add(const glm::dvec3 positions[3], const glm::dvec3* normals, const glm::dvec2* uvs);
 
+    // v read downward (1 - v), for files whose v = 0 is an image's top row.
+    void flipTextureV(bool flip) { flipV_ = flip; }
+
     // Whether the builder keeps texture coordinates, and whether every face had them.
     bool keepsUvs() const { return keepUvs_; }
     bool everyFaceHadUvs() const { return facesWithoutUvs_ == 0; }
@@ -34,7 +37,7 @@ private:
     int material_;
     glm::dmat4 toWorld_;
     glm::dmat3 normalMatrix_;
-    bool smoothShading_, keepUvs_;
+    bool smoothShading_, keepUvs_, flipV_ = false;
     size_t facesWithoutUvs_ = 0;
     std::function<void(const std::string&)> fail_;
     size_t added_ = 0, degenerate_ = 0;

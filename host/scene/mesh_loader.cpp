@@ -160,8 +160,10 @@ void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals, 
             if (!(std::isfinite(uvs[k].x) && std::isfinite(uvs[k].y) && std::fabs(uvs[k].x) <= 1e6 && std::fabs(uvs[k].y) <= 1e6))
                 fail_("a texture coordinate that is not a finite number within +-1e6");
         p.attributes |= int(scene_.triangleUvs.size() + 1) << PRIMITIVE_UV_SHIFT;
-        scene_.triangleUvs.push_back({float4{float(uvs[0].x), float(uvs[0].y), float(uvs[1].x), float(uvs[1].y)},
-                                      float4{float(uvs[2].x), float(uvs[2].y), 0, 0}});
+        double v[3];
+        for (int k = 0; k < 3; ++k) v[k] = flipV_ ? 1 - uvs[k].y : uvs[k].y;
+        scene_.triangleUvs.push_back({float4{float(uvs[0].x), float(v[0]), float(uvs[1].x), float(v[1])},
+                                      float4{float(uvs[2].x), float(v[2]), 0, 0}});
     }
     scene_.primitives.push_back(p);
     ++added_;
@@ -172,7 +174,7 @@ void MeshBuilder::finish() const {
 }
 
 void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
-              const glm::dmat4& toWorld, bool smoothShading) {
+              const glm::dmat4& toWorld, bool smoothShading, bool flipTextureV) {
     bool textured = scene.materials[size_t(material)].texture != TEXTURE_NONE;
     auto fail = [&](const std::string& why) {
         throw SceneError(scene.path + ": " + meshField + ".file: " + file + ": " + why);
@@ -183,6 +185,7 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
     if (!obj && !assimp) fail("expected a mesh file ending in .obj, .ply, .gltf or .glb");
     if (!std::filesystem::is_regular_file(file)) fail("no such file; expected a mesh");
     MeshBuilder builder(scene, material, toWorld, smoothShading, textured, fail);
+    builder.flipTextureV(flipTextureV);
     if (obj) loadObjMesh(file, builder, fail);
     else loadAssimpMesh(file, builder, fail);
     builder.finish();

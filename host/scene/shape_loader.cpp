@@ -134,7 +134,7 @@ void parseQuad(const Field& s, Scene& scene, Primitive& p) {
 
 // "scale" then "translate" (the fields meshes had before transforms), then "transform".
 void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
-    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "emission"});
+    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "flip_tex_coords", "emission"});
     if (!s.has("file")) s.failMissing("file", "the path of a mesh file (.obj, .ply, .gltf or .glb)");
     glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
     glm::vec3 scale(1);
@@ -161,7 +161,13 @@ void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
         faceNormals = s["face_normals"].value().get<bool>();
     }
     size_t first = scene.primitives.size();
-    loadMesh(scene, file.string(), s.path(), p.material, placement, !faceNormals);
+    // true: the file's v runs down its images (v = 0 at the top row), as Mitsuba reads PLY.
+    bool flipTextureV = false;
+    if (s.has("flip_tex_coords")) {
+        if (!s["flip_tex_coords"].value().is_boolean()) s["flip_tex_coords"].fail("true or false");
+        flipTextureV = s["flip_tex_coords"].value().get<bool>();
+    }
+    loadMesh(scene, file.string(), s.path(), p.material, placement, !faceNormals, flipTextureV);
     if (s.has("emission")) addMeshLight(s["emission"], scene, first, scene.primitives.size());
 }
 
