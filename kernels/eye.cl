@@ -53,12 +53,15 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
     }
 #endif
 #if defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
-    /* Leaving the scene: the environment's radiance, and a sun's where the ray is within its disc. */
+    /* Leaving the scene: the environment's radiance, and a sun's where the ray is within its disc.
+     * Within the disc: 1 - cos <= 1 - cos theta, tested as |direction - toward the sun|^2 =
+     * 2 (1 - cos), whose digits survive: 1 + dot rounds to 0 within 2.4e-4 rad of the axis,
+     * which made a smaller sun look that large. */
     if (t == NO_HIT) {
         for (int i = 0; i < lightCount; ++i) {
             if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += environmentRadiance(lights + i, textureImages, texels, direction);
-            if (lights[i].type == LIGHT_DIRECTIONAL && lights[i].edge2.x > 0.0f &&
-                1.0f + dot(direction, lights[i].edge1.xyz) <= lights[i].edge2.x)
+            float3 offAxis = direction + lights[i].edge1.xyz;
+            if (lights[i].type == LIGHT_DIRECTIONAL && lights[i].edge2.x > 0.0f && dot(offAxis, offAxis) <= 2.0f * lights[i].edge2.x)
                 *emitted += lights[i].radiance.xyz * lights[i].edge2.z;
         }
         return t;

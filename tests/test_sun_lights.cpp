@@ -72,27 +72,43 @@ TEST(SunLights, ShadowRaysAndPhotonsGiveTheIrradianceOfTheDisc) {
     }
 }
 
-// Looking up along the sun's axis: pixel centres within its disc see E / (pi sin^2 theta), the
-// rest nothing (no sky).
-TEST(SunLights, EyeRaysSeeItsDisc) {
-    json file = sunScene(10, "rays", "fixed");
-    file["camera"] = {{"eye", {0, 1, 0}}, {"look_at", {-0.6, 2, -0.4}}, {"fov_y", 30}, {"width", 32}, {"height", 32}};
+namespace {
+
+// Looking up along the sun's axis (a field of view `fieldOfView` degrees): pixel centres within
+// its disc see E / (pi sin^2 theta), the rest nothing (no sky); pixels within `rim` radians of
+// its edge are not judged (in float, either way is right).
+void expectEyeRaysSeeTheDisc(double angularDiameter, double fieldOfView, double rim) {
+    json file = sunScene(angularDiameter, "rays", "fixed");
+    file["camera"] = {{"eye", {0, 1, 0}}, {"look_at", {-0.6, 2, -0.4}}, {"fov_y", fieldOfView}, {"width", 32}, {"height", 32}};
     Scene scene = parseScene(file.dump(), "sun.json");
     Image image = renderToEnd(scene);
     Camera camera = makeCamera(scene.camera);
-    double theta = 5 * M_PI / 180, radiance = 3 / (M_PI * std::sin(theta) * std::sin(theta));
+    double theta = angularDiameter / 2 * M_PI / 180, radiance = 3 / (M_PI * std::sin(theta) * std::sin(theta));
     double axis[3] = {-0.6 * kCosine, kCosine, -0.4 * kCosine};
-    int inside = 0;
+    int inside = 0, outside = 0;
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) {
             double d[3];
             pixelCentreDirection(camera, 32, 32, x, y, d);
             double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            double cosine = (d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2]) / length;
-            if (std::fabs(std::acos(std::min(cosine, 1.0)) - theta) < 2e-3) continue; // on the rim, in float
-            bool sun = cosine > std::cos(theta);
+            // The angle from the axis by the chord (acos loses it near 0).
+            double chord = std::sqrt(std::pow(d[0] / length - axis[0], 2) + std::pow(d[1] / length - axis[1], 2) +
+                                     std::pow(d[2] / length - axis[2], 2));
+            double angle = 2 * std::asin(chord / 2);
+            if (std::fabs(angle - theta) < rim) continue;
+            bool sun = angle < theta;
             inside += sun;
-            EXPECT_NEAR(image.pixel(x, y)[1], sun ? radiance : 0.0, 1e-4 * radiance) << x << " " << y;
+            outside += !sun;
+            EXPECT_NEAR(image.pixel(x, y)[1], sun ? radiance : 0.0, 1e-4 * radiance) << angularDiameter << ": " << x << " " << y;
         }
-    EXPECT_GT(inside, 50);
+    EXPECT_GT(inside, 50) << angularDiameter;
+    EXPECT_GT(outside, 200) << angularDiameter;
 }
+
+} // namespace
+
+TEST(SunLights, EyeRaysSeeItsDisc) { expectEyeRaysSeeTheDisc(10, 30, 2e-3); }
+
+// A sun far smaller than the real one: within float's step of 1 + cos near -1 (1 - cos theta
+// = 1e-9 here), the disc eye rays saw was once about 0.03 degrees across, whatever was asked.
+TEST(SunLights, EyeRaysSeeATinyDiscAtItsSize) { expectEyeRaysSeeTheDisc(0.005, 0.015, 3e-6); }
