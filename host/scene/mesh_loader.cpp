@@ -2,6 +2,7 @@
 // (assimp_mesh_loader.cpp), their faces into the scene through one MeshBuilder.
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -19,9 +20,10 @@ namespace ppmcl {
 namespace {
 
 // tinyobjloader reads "nan", "inf" and "0x10" as 0 and wraps a face index past 2^63 into the
-// last vertex, without a word. So the lines it uses (v and f) are checked here first, strictly:
-// every vertex and texture coordinate a finite decimal number, every face index an integer naming a vertex
-// defined above it (negative: counted back from the last one). Returns the text tinyobjloader
+// last vertex, without a word. So the lines it uses (v, vt and f) are checked here first, strictly:
+// every vertex and texture coordinate a finite decimal number, every face index (vertex, and
+// texture coordinate and normal where given: v/vt/vn) an integer naming one defined above it
+// (negative: counted back from the last one). Returns the text tinyobjloader
 // then parses: without a byte-order mark, comments or CR line ends, so that what this check
 // read and what it reads are the same lines.
 std::string checkObjNumbers(const std::string& file, const std::function<void(const std::string&)>& fail) {
@@ -38,13 +40,14 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
     text.swap(lineFeeds);
     std::istringstream lines(text);
     std::string cleaned, line, token;
-    long long vertices = 0;
+    long long vertices = 0, texcoords = 0, normals = 0;
     for (long long number = 1; std::getline(lines, line); ++number) {
         line = line.substr(0, line.find('#'));
         cleaned += line + "\n";
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
+        if (keyword == "vn") ++normals;
         if (keyword != "v" && keyword != "vt" && keyword != "f") continue;
         auto where = [&](const std::string& what) { fail("line " + std::to_string(number) + ": " + what); };
         int count = 0;
@@ -59,19 +62,30 @@ std::string checkObjNumbers(const std::string& file, const std::function<void(co
                           "\": expected a finite decimal number");
                 continue;
             }
-            std::string index = token.substr(0, token.find('/'));
-            long long i = 0;
-            auto [end, error] = std::from_chars(index.data(), index.data() + index.size(), i);
-            if (error != std::errc() || end != index.data() + index.size() || i == 0 || i > vertices || i < -vertices)
-                where("face index \"" + index + "\": expected a vertex number in 1.." + std::to_string(vertices) +
-                      " (or -1..-" + std::to_string(vertices) + ")");
+            const char* const kinds[3] = {"vertex", "texture coordinate", "normal"};
+            const long long defined[3] = {vertices, texcoords, normals};
+            size_t start = 0;
+            for (int part = 0; part < 3 && start <= token.size(); ++part) {
+                size_t slash = std::min(token.find('/', start), token.size());
+                std::string index = token.substr(start, slash - start);
+                start = slash + 1;
+                if (part > 0 && index.empty()) continue; // "1//3": no texture coordinate
+                long long i = 0, available = defined[part];
+                auto [end, error] = std::from_chars(index.data(), index.data() + index.size(), i);
+                if (error != std::errc() || end != index.data() + index.size() || i == 0 || i > available || i < -available)
+                    where("face index \"" + index + "\"" + (part > 0 ? " (in \"" + token + "\")" : "") + ": expected a " +
+                          kinds[part] + " number in 1.." + std::to_string(available) + " (or -1..-" + std::to_string(available) + ")");
+            }
         }
         if (keyword == "v") {
             if (count < 3) where("a vertex needs 3 coordinates");
             ++vertices;
         }
         if (keyword == "f" && count < 3) where("a face needs at least 3 vertices");
-        if (keyword == "vt" && count < 2) where("a texture coordinate needs u and v");
+        if (keyword == "vt") {
+            if (count < 2) where("a texture coordinate needs u and v");
+            ++texcoords;
+        }
     }
     return cleaned;
 }

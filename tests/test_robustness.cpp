@@ -1,0 +1,99 @@
+// Hostile input to the loaders added with plastic, mesh lights, PLY and glTF, image textures
+// and environment images: each is refused with a message naming the file and what was wrong,
+// promptly, not after minutes, gigabytes or a crash of the reader underneath.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_runner.h"
+#include "scene/scene_loader.h"
+#include "scratch_files.h"
+
+using namespace ppmcl;
+using namespace ppmcl::testing;
+using nlohmann::json;
+
+namespace {
+
+std::filesystem::path directory() {
+    static std::filesystem::path d = freshDirectory("robustness");
+    return d;
+}
+
+std::string writeFile(const std::string& name, const std::string& content) {
+    std::filesystem::path file = directory() / name;
+    std::ofstream(file, std::ios::binary) << content;
+    return file.string();
+}
+
+json meshScene(const std::string& file, const json& albedo = {0.5, 0.5, 0.5}) {
+    return {{"camera", {{"eye", {3, 2, 4}}, {"look_at", {0, 0, 0}}, {"fov_y", 40}, {"width", 16}, {"height", 12}}},
+            {"materials", {{"grey", {{"type", "diffuse"}, {"albedo", albedo}}}}},
+            {"shapes", {{{"type", "mesh"}, {"file", file}, {"material", "grey"}}}},
+            {"lights", {{{"type", "point"}, {"position", {2, 3, 2}}, {"intensity", {1, 1, 1}}}}}};
+}
+
+std::string errorOf(const json& scene) {
+    try {
+        parseScene(scene.dump(), (directory() / "scene.json").string());
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+std::string textureImage() {
+    std::string path = (directory() / "grey.png").string();
+    std::vector<unsigned char> pixels(4 * 4 * 3, 128);
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::ImageSpec spec(4, 4, 3, OIIO::TypeDesc::UINT8);
+    EXPECT_TRUE(out->open(path, spec));
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+    out->close();
+    return path;
+}
+
+// One triangle, inline, with a node hierarchy given by `nodes` (node 0 the scene's root).
+std::string gltfWithNodes(const std::string& name, const json& nodes, const std::string& extras = "") {
+    // Three float positions (0,0,0), (1,0,0), (0,1,0), base64.
+    const std::string buffer = "AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA";
+    json gltf = {{"asset", {{"version", "2.0"}}},
+                 {"scene", 0},
+                 {"scenes", {{{"nodes", {0}}}}},
+                 {"nodes", nodes},
+                 {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"mode", 4}}}}}}},
+                 {"buffers", {{{"byteLength", 36}, {"uri", "data:application/octet-stream;base64," + buffer}}}},
+                 {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}}}},
+                 {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                                 {"min", {0, 0, 0}}, {"max", {1, 1, 0}}}}}};
+    std::string text = gltf.dump();
+    if (!extras.empty()) text = text.substr(0, text.size() - 1) + ",\"extras\":" + extras + "}";
+    return writeFile(name, text);
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+} // namespace
+
+// tinyobjloader wrapped a texture coordinate index past 2^63 onto some texture coordinate, and
+// one out of range was reported as "a face without texture coordinates", naming no line.
+TEST(Robustness, ObjTextureAndNormalIndicesAreCheckedWithTheirLine) {
+    json textured = {{"texture", textureImage()}};
+    const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n";
+    auto objError = [&](const std::string& faces) { return errorOf(meshScene(writeFile("mesh.obj", head + faces), textured)); };
+    EXPECT_EQ(objError("f 1/1 2/2 3/3\n"), "");
+    EXPECT_EQ(objError("f 1/-3/1 2/-2/-1 3/-1/1\n"), "");
+    EXPECT_EQ(objError("f 1/1 2/2 3/3\nf 1//1 2//1 3//1\n").find("line"), std::string::npos) << "v//vn is no index error";
+    std::string huge = objError("f 1/1 2/2 3/99999999999999999999\n");
+    EXPECT_TRUE(contains(huge, "mesh.obj: line 8: face index \"99999999999999999999\" (in \"3/99999999999999999999\"): "
+                               "expected a texture coordinate number in 1..3 (or -1..-3)")) << huge;
+    EXPECT_TRUE(contains(objError("f 1/1 2/2 3/9\n"), "line 8: face index \"9\" (in \"3/9\"): expected a texture coordinate"));
+    EXPECT_TRUE(contains(objError("f 1/1 2/2 3/-9\n"), "line 8: face index \"-9\""));
+    EXPECT_TRUE(contains(objError("f 1/1/1 2/2/2 3/3/1\n"), "line 8: face index \"2\" (in \"2/2/2\"): expected a normal number in 1..1"));
+    EXPECT_TRUE(contains(objError("f 1/1 2/2 3/x\n"), "line 8: face index \"x\""));
+}
