@@ -97,3 +97,55 @@ TEST(Robustness, ObjTextureAndNormalIndicesAreCheckedWithTheirLine) {
     EXPECT_TRUE(contains(objError("f 1/1/1 2/2/2 3/3/1\n"), "line 8: face index \"2\" (in \"2/2/2\"): expected a normal number in 1..1"));
     EXPECT_TRUE(contains(objError("f 1/1 2/2 3/x\n"), "line 8: face index \"x\""));
 }
+
+// assimp's PLY reader reserved and looped over the counts an ASCII header gives however short
+// the file: 1e7 vertices in a 200-byte file took 38 s, 1e9 took 12 GB and did not end.
+TEST(Robustness, PlyCountsTheFileCannotHoldAreRefusedAtOnce) {
+    const std::string header = "element vertex 10000000\nproperty float x\nproperty float y\nproperty float z\n"
+                               "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    std::string ascii = errorOf(meshScene(writeFile("short.ply", "ply\nformat ascii 1.0\n" + header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")));
+    EXPECT_TRUE(contains(ascii, "short.ply: not a readable mesh: element \"vertex\": 10000000 of them need at least")) << ascii;
+    std::string binary = errorOf(meshScene(writeFile("short-binary.ply", "ply\nformat binary_little_endian 1.0\n" + header + std::string(40, '\0'))));
+    EXPECT_TRUE(contains(binary, "short-binary.ply: not a readable mesh: element \"vertex\": 10000000 of them need at least 120000000 bytes")) << binary;
+    // Exactly as many bytes as the counts need, the last number without a line end: loads.
+    EXPECT_EQ(errorOf(meshScene(writeFile("tight.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                                       "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2"))),
+              "");
+}
+
+// assimp's glTF reader recursed into nested JSON and into the node hierarchy: 1e6 nested
+// arrays, or a chain of 30 000 nodes, overflowed the stack (a crash), and a node that is the
+// child of two nodes (which glTF forbids) was instantiated once per path: 40 such levels took
+// 17 GB in 30 s.
+TEST(Robustness, GltfThatWouldSinkAssimpIsRefused) {
+    json one = {{{"mesh", 0}}};
+    EXPECT_EQ(errorOf(meshScene(gltfWithNodes("one.gltf", one))), "");
+
+    std::string nested = errorOf(meshScene(gltfWithNodes("nested.gltf", one, std::string(1000000, '[') + std::string(1000000, ']'))));
+    EXPECT_TRUE(contains(nested, "nested.gltf: not a readable mesh: JSON nested deeper than")) << nested;
+
+    json chain = json::array();
+    for (int i = 0; i < 30000; ++i) chain.push_back({{"mesh", 0}, {"children", {i + 1}}});
+    chain.push_back({{"mesh", 0}});
+    std::string deep = errorOf(meshScene(gltfWithNodes("chain.gltf", chain)));
+    EXPECT_TRUE(contains(deep, "chain.gltf: not a readable mesh: nodes nested deeper than")) << deep;
+
+    json lattice = json::array();
+    for (int level = 0; level < 40; ++level) {
+        lattice.push_back({{"mesh", 0}, {"children", {2 * level + 2, 2 * level + 3}}});
+        lattice.push_back({{"children", {2 * level + 2, 2 * level + 3}}});
+    }
+    lattice.push_back({{"mesh", 0}});
+    lattice.push_back({{"mesh", 0}});
+    std::string shared = errorOf(meshScene(gltfWithNodes("lattice.gltf", lattice)));
+    EXPECT_TRUE(contains(shared, "lattice.gltf: not a readable mesh: node 2 is a child of nodes 0 and 1")) << shared;
+
+    // The same JSON in a binary glTF's first chunk.
+    std::string text = contents(gltfWithNodes("nested-for-glb.gltf", one, std::string(1000000, '[') + std::string(1000000, ']')));
+    while (text.size() % 4) text += ' ';
+    auto word = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+    std::string glb = "glTF" + word(2) + word(uint32_t(20 + text.size())) + word(uint32_t(text.size())) + "JSON" + text;
+    std::string binary = errorOf(meshScene(writeFile("nested.glb", glb)));
+    EXPECT_TRUE(contains(binary, "nested.glb: not a readable mesh: JSON nested deeper than")) << binary;
+}
