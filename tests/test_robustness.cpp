@@ -149,3 +149,23 @@ TEST(Robustness, GltfThatWouldSinkAssimpIsRefused) {
     std::string binary = errorOf(meshScene(writeFile("nested.glb", glb)));
     EXPECT_TRUE(contains(binary, "nested.glb: not a readable mesh: JSON nested deeper than")) << binary;
 }
+
+// Texels (each within 1e30) times the scale were not bounded: a 1e30 texel at the pole, whose
+// share of the power is small, under a scale of 1e9 passed the power check, overflowed float
+// in the kernels and came out as FLT_MAX pixels looking up at it.
+TEST(Robustness, EnvironmentScaleTimesItsBrightestTexelStaysWithinFloat) {
+    std::string path = (directory() / "pole.exr").string();
+    std::vector<float> pixels(2000 * 3, 0.0f);
+    pixels[0] = pixels[1] = pixels[2] = 1e30f;
+    auto out = OIIO::ImageOutput::create(path);
+    OIIO::ImageSpec spec(1, 2000, 3, OIIO::TypeDesc::FLOAT);
+    ASSERT_TRUE(out->open(path, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+    out->close();
+    json scene = meshScene(gltfWithNodes("one-for-sky.gltf", {{{"mesh", 0}}}));
+    scene["lights"] = {{{"type", "environment"}, {"file", path}, {"scale", 1e9}}};
+    std::string error = errorOf(scene);
+    EXPECT_TRUE(contains(error, "lights[0].scale: expected a scale of at most 1 for this image (its brightest texel, 1e+30, times it")) << error;
+    scene["lights"][0]["scale"] = 1;
+    EXPECT_EQ(errorOf(scene), "");
+}

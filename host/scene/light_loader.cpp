@@ -146,6 +146,18 @@ void parseEnvironment(const Field& l, Light& light, Scene& scene) {
     }
     double scale = l.has("scale") ? l["scale"].number(0, kMaxPower, false, false) : 1.0;
     light.image = loadTextureImage(scene, l["file"], false);
+    // The kernels multiply texels by the scale in float: a bright texel of small solid angle
+    // passes the power check below and could still overflow there.
+    const TextureImage& image = scene.textureImages[size_t(light.image)];
+    double brightest = 0;
+    for (size_t t = size_t(image.first); t < size_t(image.first) + size_t(image.width) * size_t(image.height); ++t)
+        brightest = std::max({brightest, double(scene.texels[t].x), double(scene.texels[t].y), double(scene.texels[t].z)});
+    if (brightest * scale > kMaxRadiance) {
+        std::ostringstream why;
+        why << "a scale of at most " << kMaxRadiance / brightest << " for this image (its brightest texel, " << brightest
+            << ", times it must stay within " << kMaxRadiance << ", float's safe range)";
+        l["scale"].fail(why.str());
+    }
     light.radiance = toFloat4(glm::vec3(float(scale)));
     glm::dvec3 integral = addEnvironmentDistribution(scene, light.image) * scale;
     // Its power over the disc is the radiance's integral over the sphere times pi R^2.

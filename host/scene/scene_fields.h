@@ -20,6 +20,9 @@ constexpr double kMinLength = 1e-18, kMinRelativeLength = 0x1p-16;
 // Powers, intensities and radiances stay below float's largest value with a margin (the
 // renderer rescales them to the brightest light, so no photon sum comes near it).
 constexpr double kMaxPower = 1e37;
+// An environment's radiance (a texel times its scale), within float's safe range once summed
+// over the sphere.
+constexpr float kMaxRadiance = 1e30f;
 
 float maxMagnitude(glm::vec3 v);
 float4 toFloat4(glm::vec3 v, float w = 0);

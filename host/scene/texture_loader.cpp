@@ -17,8 +17,6 @@ float srgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 
 
 // Beyond 2^31 texels the kernels' int offsets would wrap.
 constexpr size_t kMaxTexels = size_t(1) << 30;
-// An environment's texels, within float's safe range once summed over the sphere.
-constexpr float kMaxRadiance = 1e30f;
 
 } // namespace
 
