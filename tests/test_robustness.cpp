@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli_runner.h"
+#include "mitsuba_xml_helpers.h"
 #include "scene/scene_loader.h"
 #include "scratch_files.h"
 
@@ -168,4 +169,17 @@ TEST(Robustness, EnvironmentScaleTimesItsBrightestTexelStaysWithinFloat) {
     EXPECT_TRUE(contains(error, "lights[0].scale: expected a scale of at most 1 for this image (its brightest texel, 1e+30, times it")) << error;
     scene["lights"][0]["scale"] = 1;
     EXPECT_EQ(errorOf(scene), "");
+}
+
+// <twosided> recursed into its nested BSDF with no bound: 200 000 of them nested (or one that
+// refers to itself through <ref>) overflowed the stack.
+TEST(Robustness, MitsubaTwosidedInsideTwosidedIsRefused) {
+    std::string nested = "<bsdf type=\"twosided\" id=\"outer\">";
+    for (int i = 0; i < 200000; ++i) nested += "<bsdf type=\"twosided\">";
+    nested += "<bsdf type=\"diffuse\"/>";
+    for (int i = 0; i < 200001; ++i) nested += "</bsdf>";
+    std::string refused = refusal(nested + "<shape type=\"sphere\"><ref id=\"outer\"/></shape>");
+    EXPECT_TRUE(contains(refused, "<bsdf type=\"twosided\">: a <twosided> inside a <twosided>; expected a one-sided BSDF")) << refused;
+    std::string itself = refusal("<bsdf type=\"twosided\" id=\"loop\"><ref id=\"loop\"/></bsdf><shape type=\"sphere\"><ref id=\"loop\"/></shape>");
+    EXPECT_TRUE(contains(itself, "a <twosided> inside a <twosided>")) << itself;
 }

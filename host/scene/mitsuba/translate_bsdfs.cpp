@@ -183,6 +183,8 @@ json translate(Translation& t, pugi::xml_node node, std::string& noteForTwosided
             t.xml.approximate(node, "BSDF type roughplastic: ppmcl's plastic has a smooth coat", "a smooth plastic");
         }
     } else if (type == "twosided") {
+        // One level only: nested twosideds (or one reached again through <ref>) would recurse without end.
+        if (insideTwosided) t.xml.fail(node, "a <twosided> inside a <twosided>; expected a one-sided BSDF inside it");
         std::vector<pugi::xml_node> nested = bsdf.objects("bsdf");
         if (nested.empty()) t.xml.fail(node, "expected a nested <bsdf>");
         if (nested.size() > 1)
