@@ -183,3 +183,31 @@ TEST(Robustness, MitsubaTwosidedInsideTwosidedIsRefused) {
     std::string itself = refusal("<bsdf type=\"twosided\" id=\"loop\"><ref id=\"loop\"/></bsdf><shape type=\"sphere\"><ref id=\"loop\"/></shape>");
     EXPECT_TRUE(contains(itself, "a <twosided> inside a <twosided>")) << itself;
 }
+
+// `ppmcl convert` to XML wrote a plastic as a dielectric (glass of ior 1.5), dropped an image
+// albedo (Mitsuba's default 0.5 instead) and a sun's angular diameter, without a word.
+TEST(Robustness, ConvertToXmlKeepsPlasticImageAlbedosAndRefusesASunDisc) {
+    json scene = meshScene(gltfWithNodes("one-for-convert.gltf", {{{"mesh", 0}}}));
+    std::string image = textureImage();
+    scene["materials"] = {{"coat", {{"type", "plastic"}, {"albedo", {0.1, 0.2, 0.3}}, {"ior", 1.7}}},
+                          {"grey", {{"type", "diffuse"}, {"albedo", {{"texture", image}}}}}};
+    scene["shapes"][0]["material"] = "coat";
+    scene["shapes"].push_back({{"type", "sphere"}, {"center", {0, 1, 0}}, {"radius", 1}, {"material", "grey"}});
+    std::string input = (directory() / "convert.json").string(), output = (directory() / "converted.xml").string();
+    // Through text, as `ppmcl convert` reads it (numbers as the parser types them).
+    std::ofstream(output) << mitsuba::writeMitsubaXml(json::parse(scene.dump()), input, output, {});
+    json back = mitsuba::translateMitsubaXml(output, {});
+    EXPECT_EQ(back["materials"]["coat"]["type"], "plastic") << back["materials"];
+    EXPECT_EQ(back["materials"]["coat"]["albedo"], json({0.1, 0.2, 0.3})) << back["materials"];
+    EXPECT_NEAR(back["materials"]["coat"]["ior"].get<double>(), 1.7, 1e-12) << back["materials"];
+    ASSERT_TRUE(back["materials"]["grey"]["albedo"].is_object()) << back["materials"];
+    EXPECT_EQ(back["materials"]["grey"]["albedo"]["texture"], image) << back["materials"];
+
+    scene["lights"] = {{{"type", "directional"}, {"direction", {0, -1, 0}}, {"irradiance", {1, 1, 1}}, {"angular_diameter", 0.53}}};
+    try {
+        mitsuba::writeMitsubaXml(json::parse(scene.dump()), input, output, {});
+        ADD_FAILURE() << "a sun disc written as parallel light";
+    } catch (const SceneError& e) {
+        EXPECT_TRUE(contains(e.what(), "convert.json: lights[0].angular_diameter: ")) << e.what();
+    }
+}

@@ -67,6 +67,7 @@ private:
 
     void sensor(pugi::xml_node root);
     pugi::xml_node bsdf(pugi::xml_node parent, const json& material, const std::string& name);
+    void albedo(pugi::xml_node bsdf, const json& albedo, const char* name);
     void shape(pugi::xml_node root, const json& s, const std::string& field);
     void light(pugi::xml_node root, const json& l, const std::string& field);
 
@@ -111,29 +112,43 @@ void Writer::sensor(pugi::xml_node root) {
     object(film, "rfilter", camera.value("filter", std::string("box")));
 }
 
+// An albedo as the `name` parameter of a diffuse or plastic: rgb, checkerboard or bitmap.
+void Writer::albedo(pugi::xml_node bsdf, const json& albedo, const char* name) {
+    if (albedo.is_array()) {
+        property(bsdf, "rgb", name, numbers(albedo));
+    } else if (albedo.contains("checkerboard")) {
+        const json& c = albedo["checkerboard"];
+        pugi::xml_node texture = object(bsdf, "texture", "checkerboard");
+        texture.append_attribute("name") = name;
+        property(texture, "rgb", "color0", numbers(c.value("color0", json::array({0.4, 0.4, 0.4}))));
+        property(texture, "rgb", "color1", numbers(c.value("color1", json::array({0.2, 0.2, 0.2}))));
+        pugi::xml_node toUv = texture.append_child("transform");
+        toUv.append_attribute("name") = "to_uv";
+        std::string k = number(c.value("scale", 2.0) / 2);
+        pugi::xml_node scale = toUv.append_child("scale");
+        scale.append_attribute("x") = k.c_str();
+        scale.append_attribute("y") = k.c_str();
+    } else if (albedo.contains("texture")) {
+        pugi::xml_node texture = object(bsdf, "texture", "bitmap");
+        texture.append_attribute("name") = name;
+        property(texture, "string", "filename", albedo["texture"].get<std::string>());
+    }
+}
+
 // ppmcl's diffuse reflects on both sides: Mitsuba's needs twosided for that.
 pugi::xml_node Writer::bsdf(pugi::xml_node parent, const json& m, const std::string& name) {
     std::string type = m["type"];
     pugi::xml_node out;
     if (type == "diffuse") {
         out = object(parent, "bsdf", "twosided");
-        pugi::xml_node diffuse = object(out, "bsdf", "diffuse");
-        const json& albedo = m["albedo"];
-        if (albedo.is_array()) {
-            property(diffuse, "rgb", "reflectance", numbers(albedo));
-        } else if (albedo.contains("checkerboard")) {
-            const json& c = albedo["checkerboard"];
-            pugi::xml_node texture = object(diffuse, "texture", "checkerboard");
-            texture.append_attribute("name") = "reflectance";
-            property(texture, "rgb", "color0", numbers(c.value("color0", json::array({0.4, 0.4, 0.4}))));
-            property(texture, "rgb", "color1", numbers(c.value("color1", json::array({0.2, 0.2, 0.2}))));
-            pugi::xml_node toUv = texture.append_child("transform");
-            toUv.append_attribute("name") = "to_uv";
-            std::string k = number(c.value("scale", 2.0) / 2);
-            pugi::xml_node scale = toUv.append_child("scale");
-            scale.append_attribute("x") = k.c_str();
-            scale.append_attribute("y") = k.c_str();
-        }
+        albedo(object(out, "bsdf", "diffuse"), m["albedo"], "reflectance");
+    } else if (type == "plastic") {
+        // ppmcl's ior is the coat's over the outside's, as int_ior over ext_ior.
+        out = object(parent, "bsdf", "plastic");
+        albedo(out, m["albedo"], "diffuse_reflectance");
+        property(out, "float", "int_ior", number(m.value("ior", 1.49 / 1.000277)));
+        property(out, "float", "ext_ior", "1");
+        if (m.contains("specular_reflectance")) property(out, "rgb", "specular_reflectance", numbers(m["specular_reflectance"]));
     } else if (type == "mirror" || type == "conductor") {
         double roughness = m.value("roughness", 0.0);
         out = object(parent, "bsdf", roughness > 0 ? "roughconductor" : "conductor");
@@ -240,6 +255,8 @@ void Writer::light(pugi::xml_node root, const json& l, const std::string& field)
         d.append_attribute("name") = "direction";
         d.append_attribute("value") = numbers(l["direction"]).c_str();
         property(out, "rgb", "irradiance", numbers(l["irradiance"]));
+        if (l.value("angular_diameter", 0.0) > 0)
+            unmapped(field + ".angular_diameter", "a sun's disc: Mitsuba's directional emitter is parallel light");
     } else if (type == "environment" && l.contains("file")) {
         pugi::xml_node out = object(root, "emitter", "envmap");
         property(out, "string", "filename", l["file"].get<std::string>());

@@ -16,7 +16,7 @@ bool isMitsubaXml(const std::string& path);
 nlohmann::json translateMitsubaXml(const std::string& path, const SceneLoadOptions& options);
 
 // A valid JSON scene read from `path`, as Mitsuba 3 XML to be written to `output` (file names
-// rewritten for its directory), where it maps: sphere lights are refused (options.approximate:
+// rewritten for its directory), where it maps: sphere lights and sun discs are refused (options.approximate:
 // left out, listed on options.notes); render settings other than max_depth and seed are noted.
 // Diffuse materials become twosided, quads rectangles.
 std::string writeMitsubaXml(nlohmann::json scene, const std::string& path, const std::string& output,
