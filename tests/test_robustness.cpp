@@ -5,6 +5,9 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <sys/resource.h>
+#include <zlib.h>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -210,4 +213,39 @@ TEST(Robustness, ConvertToXmlKeepsPlasticImageAlbedosAndRefusesASunDisc) {
     } catch (const SceneError& e) {
         EXPECT_TRUE(contains(e.what(), "convert.json: lights[0].angular_diameter: ")) << e.what();
     }
+}
+
+// A PNG whose header claims 30000 x 30000 texels but holds one row: read whole, the loader took
+// 10 GB before finding the rest missing. Under a 3 GB address-space limit it must still refuse
+// it as an unreadable image (read row by row, it needs a few rows' memory).
+TEST(Robustness, TruncatedHugePngIsRefusedWithoutReadingItWhole) {
+    auto chunk = [](const std::string& type, const std::string& data) {
+        auto big = [](uint32_t v) { return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; };
+        std::string typed = type + data;
+        return big(uint32_t(data.size())) + typed + big(uint32_t(crc32(0, reinterpret_cast<const Bytef*>(typed.data()), uInt(typed.size()))));
+    };
+    std::string header = {0, 0, 0x75, 0x30, 0, 0, 0x75, 0x30, 8, 2, 0, 0, 0}; // 30000 x 30000, 8-bit RGB
+    std::string row(1 + 3 * 30000, char(0x80));
+    row[0] = 0;
+    std::vector<Bytef> packed(compressBound(uLong(row.size())));
+    uLongf packedSize = uLongf(packed.size());
+    ASSERT_EQ(compress(packed.data(), &packedSize, reinterpret_cast<const Bytef*>(row.data()), uLong(row.size())), Z_OK);
+    std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", header) +
+                      chunk("IDAT", std::string(reinterpret_cast<const char*>(packed.data()), packedSize)) + chunk("IEND", "");
+    json scene = meshScene(gltfWithNodes("one-for-bomb.gltf", {{{"mesh", 0}}}), {{"texture", writeFile("bomb.png", png)}});
+    scene["shapes"][0] = {{"type", "sphere"}, {"center", {0, 0, 0}}, {"radius", 1}, {"material", "grey"}};
+    rlimit before{};
+    getrlimit(RLIMIT_AS, &before);
+    rlimit limited = before;
+    limited.rlim_cur = rlim_t(3) << 30;
+    setrlimit(RLIMIT_AS, &limited);
+    std::string error;
+    try {
+        error = errorOf(scene);
+    } catch (const std::bad_alloc&) {
+        error = "out of memory";
+    }
+    setrlimit(RLIMIT_AS, &before);
+    EXPECT_TRUE(contains(error, "bomb.png: ")) << error;
+    EXPECT_TRUE(contains(error, "materials.grey.albedo.texture: expected a readable image file")) << error;
 }

@@ -36,20 +36,27 @@ int loadTextureImage(Scene& scene, const Field& field, bool albedo) {
     size_t texels = size_t(spec.width) * size_t(spec.height);
     if (texels > kMaxTexels - scene.texels.size()) fail("more texels than 2^30 in all");
     int channels = spec.nchannels;
-    std::vector<float> pixels(texels * size_t(channels));
-    if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data())) fail(input->geterror());
+    // Row by row where the file is in scanlines: a 167-byte PNG whose header claims 30000 x
+    // 30000 took 10 GB read whole, before its second row was found missing.
+    bool scanlines = spec.tile_width == 0;
+    std::vector<float> pixels(size_t(scanlines ? spec.width : texels) * size_t(channels));
+    if (!scanlines && !input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data())) fail(input->geterror());
     bool encoded = !spec.format.is_floating_point();
     TextureImage image{};
     image.first = int(scene.texels.size());
     image.width = spec.width;
     image.height = spec.height;
     for (size_t t = 0; t < texels; ++t) {
+        size_t x = t % size_t(spec.width), y = t / size_t(spec.width), at = scanlines ? x : t;
+        if (scanlines && x == 0 &&
+            !input->read_scanlines(0, 0, spec.y + int(y), spec.y + int(y) + 1, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data()))
+            fail(input->geterror());
         float rgb[3];
         for (int c = 0; c < 3; ++c) {
             // Grey images give all three channels; alpha and further channels are not read.
-            float value = pixels[t * size_t(channels) + size_t(std::min(c, channels >= 3 ? 2 : 0))];
+            float value = pixels[at * size_t(channels) + size_t(std::min(c, channels >= 3 ? 2 : 0))];
             if (!(value >= 0 && (value <= 1 || !albedo) && value <= kMaxRadiance))
-                fail("texel (" + std::to_string(t % size_t(spec.width)) + ", " + std::to_string(t / size_t(spec.width)) +
+                fail("texel (" + std::to_string(x) + ", " + std::to_string(y) +
                      ") has " + std::to_string(value) + (albedo ? ": an albedo must lie in [0, 1]" : ": expected a radiance >= 0 and finite"));
             rgb[c] = encoded ? srgbToLinear(value) : value;
         }
