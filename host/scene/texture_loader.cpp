@@ -28,7 +28,8 @@ int loadTextureImage(Scene& scene, const Field& field, bool albedo) {
     for (size_t i = 0; i < scene.textureFiles.size(); ++i)
         if (scene.textureFiles[i] == path && albedo) return int(i); // an environment's texels carry its CDFs: its own copy
     auto fail = [&](const std::string& why) { field.fail("a readable image file: " + path + ": " + why); };
-    if (!std::filesystem::is_regular_file(file)) fail("no such file");
+    if (!std::filesystem::is_regular_file(file))
+        fail(std::filesystem::exists(file) ? "not a regular file (a directory?)" : "no such file");
     auto input = OIIO::ImageInput::open(path);
     if (!input) fail(OIIO::geterror());
     const OIIO::ImageSpec& spec = input->spec();
