@@ -50,7 +50,7 @@ void HitPointUpdate(benchmark::State& state) {
             uint32_t k = h.count.load(std::memory_order_relaxed);
             float radius2;
             do {
-                radius2 = radius2AfterPhotons(k, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+                radius2 = radius2AfterPhotons(k, schedule.radius2.data(), schedule.tail());
             } while (!h.count.compare_exchange_weak(k, k + 1, std::memory_order_relaxed));
             for (auto& component : h.sum) addDouble(component, 1.0 / radius2);
         }

@@ -65,10 +65,9 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
     for (int c = 0; c < 3; ++c) state->batchFluxWide[c] = 0;
 }
 
-inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table,
-                            uint tableSize, float scheduleA, float scheduleB) {
+inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
 #ifdef UPDATE_PER_PHOTON
-    return perPhotonRadius2(state->radius2, state->count, radius2Table, tableSize, scheduleA, scheduleB);
+    return perPhotonRadius2(state->radius2, state->count, radius2Table, schedule);
 #else
     return state->radius2;
 #endif
@@ -77,14 +76,13 @@ inline float currentRadius2(__global const HitPointState* state, __global const 
 __kernel void refitLeaves(__global const KdNode* kdNodes, __global float* kdMaxRadius2,
                           int firstLeaf, int leafCount, __global const HitPoint* hitPoints,
                           __global const HitPointState* states,
-                          __global const float* radius2Table, uint tableSize, float scheduleA,
-                          float scheduleB) {
+                          __global const float* radius2Table, ScheduleTail schedule) {
     int leaf = get_global_id(0);
     if (leaf >= leafCount) return;
     int node = firstLeaf + leaf;
     float largest = -1.0f; /* an empty leaf is never entered */
     for (int i = kdNodes[node].first; i < kdNodes[node].first + kdNodes[node].count; ++i)
-        largest = fmax(largest, currentRadius2(states + hitPoints[i].state, radius2Table, tableSize, scheduleA, scheduleB));
+        largest = fmax(largest, currentRadius2(states + hitPoints[i].state, radius2Table, schedule));
     kdMaxRadius2[node] = largest;
 }
 

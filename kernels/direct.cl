@@ -7,6 +7,7 @@
 #include "shared/geometry.h"
 #include "shared/lights.h"
 #include "shared/optics.h"
+#include "scene_view.h"
 
 /* The numbers for one area-light sample. Stochastic: one sample per iteration, the
  * iteration's Halton point (dimensions 19, 23) rotated per pixel and light, so a pixel's
@@ -29,13 +30,12 @@ inline float receiverCosine(float3 direction, float3 geometric, float3 shading) 
     return dot(direction, geometric) > 0.0f ? fmax(dot(direction, shading), 0.0f) : 0.0f;
 }
 
-__kernel void directLight(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Material* materials,
-                          __global const TextureImage* textureImages, __global const float4* texels,
-                          __global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
-                          __global const HitPoint* hitPoints, uint hitPointCount,
-                          __global float4* directSum, ulong seed, ulong sampleIndex) {
+__kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, __global float4* directSum,
+                          DirectLightParameters parameters) {
     uint i = get_global_id(0);
-    if (i >= hitPointCount) return;
+    if (i >= parameters.hitPointCount) return;
+    ulong seed = parameters.seed, sampleIndex = parameters.sampleIndex;
+    int lightCount = parameters.lightCount;
     float3 point = hitPoints[i].position.xyz;
     float3 normal = hitPoints[i].normal.xyz;
     float3 origin = point + normal * hitPoints[i].position.w; /* the eye pass stored the spawn offset in w */

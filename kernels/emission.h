@@ -8,6 +8,7 @@
 #include "shared/geometry.h"
 #include "shared/lights.h"
 #include "shared/optics.h"
+#include "scene_view.h"
 
 /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it uniform
  * there; a direction pointing away from a slab the light is outside of can never reach any
@@ -66,11 +67,11 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 #endif
 }
 
-inline void emitPhoton(__global const Light* lights, int lightCount, __global const EmitterTriangle* emitterTriangles,
-                       __global const TextureImage* textureImages, __global const float4* texels,
-                       __global const EmissionCone* cones,
+inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        Rng* rng, float3* origin, float3* direction, float3* flux) {
+    __global const Light* lights = scene->lights;
+    int lightCount = scene->lightCount;
     float choice = rngNextFloat(rng);
     int index = lightCount - 1;
     for (int i = 0; i < lightCount - 1; ++i) {
@@ -106,7 +107,7 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
     if (light->type == LIGHT_MESH) {
         /* A triangle by area, a uniform point on it, a cosine-weighted direction on its
          * emitting side: the mesh is one Lambertian emitter. */
-        __global const EmitterTriangle* triangle = emitterTriangles + chooseEmitterTriangle(emitterTriangles, light, &u1);
+        __global const EmitterTriangle* triangle = scene->emitterTriangles + chooseEmitterTriangle(scene->emitterTriangles, light, &u1);
         float3 corner = triangle->corner.xyz, edge1 = triangle->edge1.xyz, edge2 = triangle->edge2.xyz;
         float3 area = cross(edge1, edge2), normal = area / length(area);
         float3 surface = sampleTriangle(corner, edge1, edge2, u1, u2);
@@ -136,9 +137,9 @@ inline void emitPhoton(__global const Light* lights, int lightCount, __global co
             /* A direction toward the sky by the environment's luminance (uniform if constant):
              * the photon travels against it, carrying L / density pi R^2 / N. */
             float density;
-            float3 toSky = sampleEnvironment(light, textureImages, texels, u1, u2, &density);
+            float3 toSky = sampleEnvironment(light, scene->textureImages, scene->texels, u1, u2, &density);
             along = -toSky;
-            float3 radiance = environmentRadiance(light, textureImages, texels, toSky);
+            float3 radiance = environmentRadiance(light, scene->textureImages, scene->texels, toSky);
             float discArea = PI_F * light->sceneSphere.w * light->sceneSphere.w;
             *flux = density > 0.0f ? radiance * (discArea / density / light->selectProbability) : (float3)(0.0f);
         }

@@ -11,6 +11,7 @@
 #include "shared/materials.h"
 #include "shared/optics.h"
 #include "shared/textures.h"
+#include "scene_view.h"
 
 typedef struct {
     float3 origin;
@@ -31,10 +32,10 @@ typedef struct {
  * environment where the ray leaves the scene. Shadow
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
-inline float traceEyeRay(__global const Primitive* primitives, __global const BvhNode* nodes, __global const Light* lights,
-                         int lightCount, __global const TextureImage* textureImages, __global const float4* texels,
-                         float3 origin, float3 direction, int* primitiveIndex, float3* emitted) {
-    float t = traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 0, primitiveIndex);
+inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction, int* primitiveIndex, float3* emitted) {
+    __global const Light* lights = scene->lights;
+    int lightCount = scene->lightCount;
+    float t = traceRay(scene->nodes, scene->primitives, origin, direction, 0.0f, NO_HIT, 0, primitiveIndex);
     *emitted = (float3)(0.0f);
 #ifdef HAS_SPHERE_LIGHTS
     int lightHit = -1;
@@ -59,7 +60,7 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
      * which made a smaller sun look that large. */
     if (t == NO_HIT) {
         for (int i = 0; i < lightCount; ++i) {
-            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += environmentRadiance(lights + i, textureImages, texels, direction);
+            if (lights[i].type == LIGHT_ENVIRONMENT) *emitted += environmentRadiance(lights + i, scene->textureImages, scene->texels, direction);
             float3 offAxis = direction + lights[i].edge1.xyz;
             if (lights[i].type == LIGHT_DIRECTIONAL && lights[i].edge2.x > 0.0f && dot(offAxis, offAxis) <= 2.0f * lights[i].edge2.x)
                 *emitted += lights[i].radiance.xyz * lights[i].edge2.z;
@@ -69,7 +70,7 @@ inline float traceEyeRay(__global const Primitive* primitives, __global const Bv
 #endif
 #ifdef HAS_EMITTING_SHAPES
     if (t != NO_HIT) {
-        __global const Primitive* primitive = primitives + *primitiveIndex;
+        __global const Primitive* primitive = scene->primitives + *primitiveIndex;
         if (primitive->emitter > 0 && emitsToward(primitive, origin, direction, t))
             *emitted = lights[primitive->emitter - 1].radiance.xyz;
     }
@@ -81,14 +82,12 @@ inline void pushEyeRay(EyeRay* stack, int* stackSize, EyeRay ray) {
     if (fmax(ray.weight.x, fmax(ray.weight.y, ray.weight.z)) >= MIN_PATH_WEIGHT) stack[(*stackSize)++] = ray;
 }
 
-__kernel void eyePass(__global const Primitive* primitives, __global const BvhNode* nodes,
-                      __global const Material* materials, __global const TriangleUv* triangleUvs,
-                      __global const TextureImage* textureImages, __global const float4* texels, __global const Light* lights,
-                      int lightCount, __global const Camera* camera,
-                      __global HitPoint* hitPoints, volatile __global uint* hitPointCount,
-                      uint capacity, __global float4* emission, int maxDepth,
-                      ulong seed, uint iteration, __global HitPointState* states,
-                      float radiusFootprints) {
+__kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global HitPoint* hitPoints,
+                      volatile __global uint* hitPointCount, __global float4* emission, __global HitPointState* states,
+                      EyePassParameters parameters) {
+    SceneView scene = SCENE_VIEW(parameters.lightCount);
+    ulong seed = parameters.seed;
+    uint iteration = parameters.iteration;
     int pixel = get_global_id(0);
     if (pixel >= camera->width * camera->height) return;
     int x = pixel % camera->width, y = pixel / camera->width;
@@ -131,7 +130,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         EyeRay ray = stack[--stackSize];
         int primitiveIndex;
         float3 lightSeen;
-        float t = traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, ray.origin, ray.direction, &primitiveIndex, &lightSeen);
+        float t = traceEyeRay(&scene, ray.origin, ray.direction, &primitiveIndex, &lightSeen);
         emitted += ray.weight * ray.emissionScale * lightSeen;
         if (t == NO_HIT || primitiveIndex < 0) continue; /* a sphere light (seen, blocking nothing else) or nothing */
         __global const Primitive* primitive = primitives + primitiveIndex;
@@ -159,7 +158,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                 if (dot(mirrored.direction, facing) <= 0.0f) mirrored.weight = (float3)(0.0f); /* below the surface */
                 mirrored.depth = ray.depth + 1;
                 mirrored.distance = distance;
-                int followed = ray.depth < maxDepth;
+                int followed = ray.depth < parameters.maxDepth;
 #ifdef EYE_STOCHASTIC
                 /* One of the two, chosen with the coat's probability; the first segment of
                  * the mirrored one is looked along either way, for emission (EyeRay.emissionScale). */
@@ -172,8 +171,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
                 if (followed) {
                     int unusedPrimitive;
                     float3 mirroredLight;
-                    traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, mirrored.origin, mirrored.direction, &unusedPrimitive,
-                                &mirroredLight);
+                    traceEyeRay(&scene, mirrored.origin, mirrored.direction, &unusedPrimitive, &mirroredLight);
                     emitted += mirrored.weight * coat * mirroredLight;
                 }
 #endif
@@ -193,12 +191,12 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
 #ifdef EYE_STOCHASTIC
             uint index = pixel;
             /* The pixel's first HitPoint sets its R0 (radiusFootprints > 0: auto). */
-            if (radiusFootprints > 0.0f && states[pixel].radius2 == 0.0f)
-                states[pixel].radius2 = autoInitialRadius2(footprint, radiusFootprints);
+            if (parameters.radiusFootprints > 0.0f && states[pixel].radius2 == 0.0f)
+                states[pixel].radius2 = autoInitialRadius2(footprint, parameters.radiusFootprints);
 #else
             uint index = atomic_inc(hitPointCount);
 #endif
-            if (index < capacity) {
+            if (index < parameters.capacity) {
                 __global HitPoint* hitPoint = hitPoints + index;
                 hitPoint->position = (float4)(point, hit.offset); /* w: the spawn offset of shadow rays */
                 hitPoint->normal = (float4)(facing, footprint);
@@ -211,7 +209,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
             }
             continue;
         }
-        if (ray.depth >= maxDepth) continue;
+        if (ray.depth >= parameters.maxDepth) continue;
         MaterialSample next = sampleMaterial(material, -ray.direction, shadingFacing, entering, albedo, &sampler);
         keepToTheSurfaceSides(&next, facing);
         EyeRay chosen, other;
@@ -231,7 +229,7 @@ __kernel void eyePass(__global const Primitive* primitives, __global const BvhNo
         if (split) {
             int unusedPrimitive;
             float3 otherLight;
-            traceEyeRay(primitives, nodes, lights, lightCount, textureImages, texels, other.origin, other.direction, &unusedPrimitive, &otherLight);
+            traceEyeRay(&scene, other.origin, other.direction, &unusedPrimitive, &otherLight);
             emitted += ray.weight * next.otherWeight * (1.0f - next.branchProbability) * otherLight;
             chosen.emissionScale = next.branchProbability;
         }

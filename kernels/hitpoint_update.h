@@ -11,13 +11,12 @@
 #include "shared/types.h"
 
 inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
-                           __global const float* radius2Table, uint tableSize,
-                           float scheduleA, float scheduleB) {
+                           __global const float* radius2Table, ScheduleTail schedule) {
 #ifdef UPDATE_PER_PHOTON
     volatile __global uint* count = (volatile __global uint*)&state->count;
     for (;;) {
         uint k = *count;
-        float radius2 = perPhotonRadius2(state->radius2, k, radius2Table, tableSize, scheduleA, scheduleB);
+        float radius2 = perPhotonRadius2(state->radius2, k, radius2Table, schedule);
         /* R^2 can underflow to 0 (alpha counting with small alpha shrinks as k^(1 - 1/alpha)):
          * such a HitPoint is frozen rather than handed phi / 0; so is one whose R0 is not set. */
         if (distance2 > radius2 || radius2 <= 0.0f) return;

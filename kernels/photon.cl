@@ -11,16 +11,30 @@
 #include "shared/materials.h"
 #include "shared/optics.h"
 #include "shared/textures.h"
+#include "scene_view.h"
 
 /* HitPoints receive only photons that land on a surface facing their way, within 60 degrees:
  * not those on the other side, nor those on another wall that meets theirs at an edge. */
 #define NORMAL_COSINE_MIN 0.5f
 
-inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux,
-                          __global const HitPoint* hitPoints, __global HitPointState* states,
-                          __global const Material* materials, __global const KdNode* kdNodes, __global const float* kdMaxRadius2,
-                          int kdFirstLeaf, __global const float* radius2Table, uint tableSize,
-                          float scheduleA, float scheduleB) {
+/* What photons deposit into: the HitPoints, their statistics and their kd-tree, and the
+ * radius schedule the statistics shrink by. */
+typedef struct {
+    __global const HitPoint* hitPoints;
+    __global HitPointState* states;
+    __global const KdNode* kdNodes;
+    __global const float* kdMaxRadius2;
+    __global const float* radius2Table;
+    ScheduleTail schedule;
+    int kdFirstLeaf;
+} HitPointView;
+
+inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux, const HitPointView* view,
+                          __global const Material* materials) {
+    __global const HitPoint* hitPoints = view->hitPoints;
+    __global const KdNode* kdNodes = view->kdNodes;
+    __global const float* kdMaxRadius2 = view->kdMaxRadius2;
+    int kdFirstLeaf = view->kdFirstLeaf;
 #ifdef NO_DEPOSITS
     return;
 #endif
@@ -41,32 +55,27 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
             weight = weight * (fabs(dot(direction, decodeOctahedral(hitPoints[i].shadingNormal))) /
                                fmax(fabs(dot(direction, hitPoints[i].normal.xyz)), 1e-4f));
 #endif
-            updateHitPoint(states + hitPoints[i].state, distance2, flux * weight, radius2Table, tableSize,
-                           scheduleA, scheduleB);
+            updateHitPoint(view->states + hitPoints[i].state, distance2, flux * weight, view->radius2Table, view->schedule);
         }
     }
 }
 
-__kernel void tracePhotons(__global const Primitive* primitives, __global const BvhNode* nodes,
-                           __global const Material* materials, __global const TriangleUv* triangleUvs,
-                           __global const TextureImage* textureImages, __global const float4* texels, __global const Light* lights,
-                           int lightCount, __global const EmitterTriangle* emitterTriangles, __global const EmissionCone* cones,
-                           __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
-                           __global const HitPoint* hitPoints,
-                           __global HitPointState* states, __global const KdNode* kdNodes,
-                           __global const float* kdMaxRadius2, int kdFirstLeaf,
-                           __global const float* radius2Table, uint tableSize, float scheduleA,
-                           float scheduleB, ulong seed, ulong firstPhoton, uint photonCount,
-                           int maxDepth) {
+__kernel void tracePhotons(SCENE_PARAMETERS __global const EmissionCone* cones, __global const float4* specularSpheres,
+                           __global const HitPoint* hitPoints, __global HitPointState* states, __global const KdNode* kdNodes,
+                           __global const float* kdMaxRadius2, __global const float* radius2Table,
+                           PhotonPassParameters parameters) {
     uint id = get_global_id(0);
-    if (id >= photonCount) return;
-    PathSampler sampler = randomPathSampler(rngCreate(seed, firstPhoton + id));
+    if (id >= parameters.photonCount) return;
+    SceneView scene = SCENE_VIEW(parameters.lightCount);
+    HitPointView deposits = {hitPoints, states, kdNodes, kdMaxRadius2, radius2Table, parameters.schedule, parameters.kdFirstLeaf};
+    int specularSphereCount = parameters.specularSphereCount;
+    float causticBoost = parameters.causticBoost;
+    PathSampler sampler = randomPathSampler(rngCreate(parameters.seed, parameters.firstPhoton + id));
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, emitterTriangles, textureImages, texels, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng,
-               &origin, &direction, &flux);
+    emitPhoton(&scene, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng, &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
-    for (int depth = 0; depth < maxDepth; ++depth) {
+    for (int depth = 0; depth < parameters.maxDepth; ++depth) {
         int primitiveIndex;
         float t = traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 0,
                            &primitiveIndex);
@@ -87,8 +96,7 @@ __kernel void tracePhotons(__global const Primitive* primitives, __global const 
             /* Light straight from a light source is sampled by shadow rays instead. */
             if (depth > 0)
 #endif
-                depositPhoton(point, facing, direction, flux, hitPoints, states, materials, kdNodes, kdMaxRadius2,
-                              kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
+                depositPhoton(point, facing, direction, flux, &deposits, materials);
         }
 #ifdef HAS_BOUNCE_GUIDING
         if (materialIsLambertian(material)) {

@@ -15,6 +15,7 @@
 #include "kernels/shared/estimator.h"
 #include "kernels/shared/geometry.h"
 #include "kernels/shared/microfacet.h"
+#include "kernels/shared/pass_parameters.h"
 #include "render/radius_schedule.h"
 #include "scene/emission_guide.h"
 #include "scene/scene_loader.h"
@@ -254,7 +255,7 @@ TEST(Kernels, TreeQueryOnDeviceMatchesBruteForce) {
     for (int i = 0; i < n; ++i) points[i].state = i;
     cl::Buffer pointBuffer = buffer(points);
     run(refitLeaves, tree.leafCount(), kdNodes, maxRadius2, cl_int(tree.firstLeaf()), cl_int(tree.leafCount()), pointBuffer,
-        stateBuffer, tableBuffer, cl_uint(1), 0.5f, 1.0f);
+        stateBuffer, tableBuffer, ScheduleTail{1, 0.5f, 1.0f, 0});
     for (int level = tree.depth - 1; level >= 0; --level)
         run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
     std::vector<float4> queryPoints(queries);
@@ -303,7 +304,7 @@ TEST_P(PerPhotonUpdate, ConcurrentCompareExchangeMatchesSequentialReference) {
                                                    double(referenceRadius2(r0, alpha, counting, cutoff + 1)));
         unsigned accepted = cutoff == 0 ? photons : cutoff + 1;
         cl::Buffer state = buffer(std::vector<HitPointState>{perPhotonState()});
-        run(feed, photons, state, float(distance2), flux, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
+        run(feed, photons, state, float(distance2), flux, table, schedule.tail(),
             cl_uint(photons));
         HitPointState result = read<HitPointState>(state, 1)[0];
         long double u = 0;
@@ -335,7 +336,7 @@ TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
     std::mt19937 rng(1);
     for (int batch = 0; batch < 60; ++batch) {
         unsigned m = 1 + rng() % 5000;
-        run(feed, m, state, 0.0f, f4(0.25, 0.25, 0.25), tableBuffer, cl_uint(1), 0.0f, 0.0f, cl_uint(m));
+        run(feed, m, state, 0.0f, f4(0.25, 0.25, 0.25), tableBuffer, ScheduleTail{1, 0.0f, 0.0f, 0}, cl_uint(m));
         run(endBatch, 1, state, cl_uint(1), float(alpha), buffer(std::vector<cl_ulong>(4, 0)));
         long double ratio = (n + alpha * m) / (n + m);
         radius2 *= ratio;
@@ -360,7 +361,7 @@ TEST(RadiusSchedule, TableAndTailMatchTheClosedForm) {
             RadiusSchedule s = makeRadiusSchedule(1.0, alpha, counting);
             for (unsigned k : {0u, 1u, 10u, 4095u, 4096u, 10000u, 1000000u, 100000000u, 4000000000u}) {
                 double expected = double(referenceRadius2(1.0, alpha, counting, k));
-                double got = radius2AfterPhotons(k, s.radius2.data(), unsigned(s.radius2.size()), s.a, s.b);
+                double got = radius2AfterPhotons(k, s.radius2.data(), s.tail());
                 if (expected < 1e-36) { // below float's normal range (alpha counting, alpha 0.1)
                     EXPECT_LT(got, 1e-35) << "k " << k << " alpha " << alpha;
                     continue;
@@ -437,11 +438,12 @@ TEST(Kernels, CameraRaysMatchTheHost) {
 TEST(Kernels, StructLayoutsAgreeWithTheHost) {
     cl::Program program = buildUnitTestProgram("");
     cl::Kernel kernel(program, "structSizes");
-    cl::Buffer sizes(context().context(), CL_MEM_WRITE_ONLY, 9 * sizeof(cl_int));
+    cl::Buffer sizes(context().context(), CL_MEM_WRITE_ONLY, 13 * sizeof(cl_int));
     run(kernel, 1, sizes);
-    std::vector<cl_int> device = read<cl_int>(sizes, 9);
+    std::vector<cl_int> device = read<cl_int>(sizes, 13);
     std::vector<size_t> host = {sizeof(Primitive), sizeof(Material), sizeof(Light), sizeof(EmissionCone), sizeof(BvhNode),
-                                sizeof(KdNode), sizeof(HitPoint), sizeof(HitPointState), sizeof(Camera)};
+                                sizeof(KdNode), sizeof(HitPoint), sizeof(HitPointState), sizeof(Camera),
+                                sizeof(ScheduleTail), sizeof(EyePassParameters), sizeof(PhotonPassParameters), sizeof(DirectLightParameters)};
     for (size_t i = 0; i < host.size(); ++i) EXPECT_EQ(size_t(device[i]), host[i]) << "struct " << i;
 
 #define STRUCT_FIELD(type, field) {#type "::" #field, offsetof(type, field)},
@@ -607,7 +609,7 @@ TEST(Kernels, PerPhotonExchangeRetriesLostRacesAndMatchesTheSequentialRule) {
     cl::Kernel feed(program, "feedOneHitPoint");
     RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
     auto radius2 = [&](unsigned k) {
-        return radius2AfterPhotons(k, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+        return radius2AfterPhotons(k, schedule.radius2.data(), schedule.tail());
     };
     const unsigned stop = 3000, photons = 30000;
     ASSERT_GT(radius2(stop - 1), radius2(stop));
@@ -618,8 +620,7 @@ TEST(Kernels, PerPhotonExchangeRetriesLostRacesAndMatchesTheSequentialRule) {
     unsigned lostInAll = 0;
     for (int repeat = 0; repeat < 3; ++repeat) {
         cl::Buffer state = buffer(std::vector<HitPointState>{perPhotonState()});
-        run(feed, photons, state, distance2, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a,
-            schedule.b, cl_uint(photons));
+        run(feed, photons, state, distance2, float4{1, 1, 1, 0}, table, schedule.tail(), cl_uint(photons));
         HitPointState s = read<HitPointState>(state, 1)[0];
         lostInAll += s.batchCount;
         EXPECT_EQ(s.count, stop) << "repeat " << repeat << ", " << s.batchCount << " exchanges lost";

@@ -133,14 +133,13 @@ TEST_P(SppmEstimator, IterationsMatchTheSequentialDoubleReplay) {
         HitPointTree tree = buildHitPointTree(hitPoints);
         cl::Buffer nodes = buffer(tree.nodes), hitPointBuffer = buffer(hitPoints);
         cl::Buffer maxRadius2(context().context(), CL_MEM_READ_WRITE, tree.nodes.size() * sizeof(float));
-        cl_uint tableSize = cl_uint(schedule.radius2.size());
         run(refitLeaves, tree.leafCount(), nodes, maxRadius2, cl_int(tree.firstLeaf()), cl_int(tree.leafCount()),
-            hitPointBuffer, stateBuffer, table, tableSize, schedule.a, schedule.b);
+            hitPointBuffer, stateBuffer, table, schedule.tail());
         for (int level = tree.depth - 1; level >= 0; --level)
             run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
         run(deposit, points.size(), buffer(points), buffer(facings), buffer(directions), buffer(fluxes),
             cl_uint(points.size()), hitPointBuffer, stateBuffer, buffer(std::vector<Material>(1, diffuse)), nodes, maxRadius2, cl_int(tree.firstLeaf()), table,
-            tableSize, schedule.a, schedule.b);
+            schedule.tail());
         run(endBatch, pixels, stateBuffer, cl_uint(pixels), float(alpha), totals);
     }
     EXPECT_GT(accepted, 5000);
@@ -191,7 +190,6 @@ TEST(SppmDeposit, PhotonsOnAWallMeetingTheSurfaceDoNotCount) {
     cl::Kernel refitLeaves(program, "refitLeaves"), refitLevel(program, "refitLevel"), deposit(program, "depositEach");
     RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.7, CountingRule::Unit);
     cl::Buffer table = buffer(schedule.radius2);
-    cl_uint tableSize = cl_uint(schedule.radius2.size());
     Material diffuse{};
     diffuse.type = MATERIAL_DIFFUSE;
     HitPoint h{};
@@ -209,13 +207,12 @@ TEST(SppmDeposit, PhotonsOnAWallMeetingTheSurfaceDoNotCount) {
         cl::Buffer nodes = buffer(tree.nodes), hitPointBuffer = buffer(hitPoints);
         cl::Buffer maxRadius2(context().context(), CL_MEM_READ_WRITE, tree.nodes.size() * sizeof(float));
         run(refitLeaves, tree.leafCount(), nodes, maxRadius2, cl_int(tree.firstLeaf()), cl_int(tree.leafCount()), hitPointBuffer,
-            stateBuffer, table, tableSize, schedule.a, schedule.b);
+            stateBuffer, table, schedule.tail());
         for (int level = tree.depth - 1; level >= 0; --level)
             run(refitLevel, size_t(1) << level, maxRadius2, cl_int((1 << level) - 1), cl_int(1 << level));
         run(deposit, 1, buffer(std::vector<float4>{f4(0.01, 0, 0)}), buffer(std::vector<float4>{facings[k]}),
             buffer(std::vector<float4>{f4(0, -1, 0)}), buffer(std::vector<float4>{f4(1, 1, 1)}), cl_uint(1), hitPointBuffer,
-            stateBuffer, buffer(std::vector<Material>(1, diffuse)), nodes, maxRadius2, cl_int(tree.firstLeaf()), table, tableSize,
-            schedule.a, schedule.b);
+            stateBuffer, buffer(std::vector<Material>(1, diffuse)), nodes, maxRadius2, cl_int(tree.firstLeaf()), table, schedule.tail());
         states = read<HitPointState>(stateBuffer, 1);
         EXPECT_EQ(int(states[0].count), expectedCounts[k]) << "facing " << facings[k].x << " " << facings[k].y << " " << facings[k].z;
     }

@@ -94,7 +94,7 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
     for (unsigned long long decade = 10; decade <= 100'000'000ULL; decade *= 10) {
         while (fed < decade) {
             unsigned chunk = unsigned(std::min<unsigned long long>(decade - fed, 4'000'000));
-            run(feed, chunk, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b,
+            run(feed, chunk, state, 0.0f, float4{1, 1, 1, 0}, table, schedule.tail(),
                 cl_uint(chunk));
             // The renderer's own drain (kernels/batch.cl), as between its batches.
             run(endBatch, 1, state, cl_uint(1), float(alpha), totals);
@@ -111,14 +111,14 @@ double longRunPerPhoton(CountingRule counting, bool allowDoubleSums) {
         }
         HitPointState s = read<HitPointState>(state, 1)[0];
         EXPECT_EQ(s.count, fed);
-        double radius2 = radius2AfterPhotons(s.count, schedule.radius2.data(), unsigned(schedule.radius2.size()), schedule.a, schedule.b);
+        double radius2 = radius2AfterPhotons(s.count, schedule.radius2.data(), schedule.tail());
         EXPECT_NEAR(radius2 / double(referenceRadius2(r0, alpha, counting, fed)), 1.0, 1e-3) << fed << " photons";
         worst = std::max(worst, std::fabs(double(drained / referenceFluxOverRadius2(r0, alpha, counting, fed)) - 1));
     }
     // The naive update, R^2 *= (N + alpha)/(N + 1) in float, has stopped shrinking by now
     // ((1e8 + 0.5) / (1e8 + 1) rounds to 1 in float); the table and tail have not:
-    EXPECT_LT(radius2AfterPhotons(100'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b),
-              radius2AfterPhotons(50'000'000u, schedule.radius2.data(), 4096, schedule.a, schedule.b));
+    EXPECT_LT(radius2AfterPhotons(100'000'000u, schedule.radius2.data(), schedule.tail()),
+              radius2AfterPhotons(50'000'000u, schedule.radius2.data(), schedule.tail()));
     return worst;
 }
 
@@ -204,7 +204,7 @@ TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
     HitPointState nearlyFull = perPhotonState();
     nearlyFull.count = COUNT_SATURATED - 3;
     cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>{nearlyFull});
-    run(feed, 100, state, 0.0f, float4{1, 1, 1, 0}, table, cl_uint(schedule.radius2.size()), schedule.a, schedule.b, cl_uint(100));
+    run(feed, 100, state, 0.0f, float4{1, 1, 1, 0}, table, schedule.tail(), cl_uint(100));
     HitPointState s = read<HitPointState>(state, 1)[0];
     EXPECT_EQ(s.count, COUNT_SATURATED);
     EXPECT_GT(batchSum(s, 0), 0.0);

@@ -4,10 +4,17 @@
 
 namespace ppmcl {
 
+// One argument: a buffer, a scalar or a parameter struct (by value). A group of buffers (such
+// as SceneBuffers, render/scene_buffers.h) overloads this to set its consecutive arguments.
+template <typename T>
+void setKernelArgument(cl::Kernel& kernel, cl_uint& index, const T& value) {
+    kernel.setArg(index++, value);
+}
+
 template <typename... Args>
 void setKernelArguments(cl::Kernel& kernel, const Args&... args) {
     cl_uint index = 0;
-    (kernel.setArg(index++, args), ...);
+    (setKernelArgument(kernel, index, args), ...);
 }
 
 // n work-items, rounded up to whole work-groups (kernels ignore ids >= their count);

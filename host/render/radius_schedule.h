@@ -3,6 +3,7 @@
 #pragma once
 #include <vector>
 
+#include "kernels/shared/estimator.h"
 #include "scene/scene.h"
 
 namespace ppmcl {
@@ -10,6 +11,7 @@ namespace ppmcl {
 struct RadiusSchedule {
     std::vector<float> radius2; // R^2(k) for k < size
     float a = 0, b = 0;         // Gamma-ratio parameters of the counting rule
+    ScheduleTail tail() const { return {unsigned(radius2.size()), a, b, 0}; } // what the kernels take beside the table
 };
 
 RadiusSchedule makeRadiusSchedule(double initialRadius, double alpha, CountingRule counting,

@@ -78,15 +78,15 @@ void Renderer::begin() {
     bvh_ = buildBvh(scene_.primitives);
     stats_.bvhSeconds = secondsSince(start);
     reachability_ = std::make_unique<Reachability>(scene_, bvh_);
-    primitives_ = upload("primitives", bvh_.primitives);
-    bvhNodes_ = upload("the scene BVH", bvh_.nodes);
-    materials_ = upload("materials", scene_.materials);
-    triangleUvs_ = upload("texture coordinates", scene_.triangleUvs);
-    textureImages_ = upload("texture images", scene_.textureImages);
-    texels_ = upload("texels", scene_.texels);
+    sceneBuffers_.primitives = upload("primitives", bvh_.primitives);
+    sceneBuffers_.nodes = upload("the scene BVH", bvh_.nodes);
+    sceneBuffers_.materials = upload("materials", scene_.materials);
+    sceneBuffers_.triangleUvs = upload("texture coordinates", scene_.triangleUvs);
+    sceneBuffers_.textureImages = upload("texture images", scene_.textureImages);
+    sceneBuffers_.texels = upload("texels", scene_.texels);
     EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
-    lights_ = upload("lights", guide.lights);
-    emitterTriangles_ = upload("the emitting meshes' triangles", scene_.emitterTriangles);
+    sceneBuffers_.lights = upload("lights", guide.lights);
+    sceneBuffers_.emitterTriangles = upload("the emitting meshes' triangles", scene_.emitterTriangles);
     powerUnit_ = guide.powerUnit;
     emissionCones_ = upload("emission cones", guide.cones);
     specularSphereCount_ = int(guide.specularSpheres.size());
@@ -125,6 +125,17 @@ void Renderer::begin() {
     stats_.eyePassSeconds = secondsSince(start);
 }
 
+EyePassParameters Renderer::eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints) const {
+    EyePassParameters parameters{};
+    parameters.seed = settings_.seed;
+    parameters.iteration = iteration;
+    parameters.capacity = capacity;
+    parameters.maxDepth = settings_.maxDepth;
+    parameters.lightCount = cl_int(scene_.lights.size());
+    parameters.radiusFootprints = radiusFootprints;
+    return parameters;
+}
+
 void Renderer::fixedEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
@@ -136,9 +147,9 @@ void Renderer::fixedEyePass() {
     for (;;) {
         cl::Buffer hitPoints = opencl_.createBuffer("the eye pass's HitPoints", size_t(capacity) * sizeof(HitPoint), CL_MEM_WRITE_ONLY);
         queue.enqueueFillBuffer(eyeCounter_, cl_uint(0), 0, sizeof(cl_uint));
-        setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()),
-                     camera_, hitPoints, eyeCounter_, capacity, emission_, cl_int(settings_.maxDepth), cl_ulong(settings_.seed),
-                     cl_uint(0), eyeCounter_, 0.0f); // the fixed pass reads no states (its R0 is set on the host)
+        // The fixed pass reads no states (its R0 is set on the host): the counter stands in.
+        setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, hitPoints, eyeCounter_, emission_, eyeCounter_,
+                           eyePassParameters(0, capacity, 0.0f));
         enqueueKernel(queue, eyeKernel_, pixels);
         queue.enqueueReadBuffer(eyeCounter_, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
@@ -164,10 +175,9 @@ void Renderer::stochasticEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = eyeSlots_.size();
     auto start = Clock::now();
-    setKernelArguments(eyeKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()), camera_,
-                       eyeOutput_, eyeCounter_, cl_uint(pixels), emission_, cl_int(settings_.maxDepth), cl_ulong(settings_.seed),
-                       cl_uint(stats_.eyePasses), stateBuffer_,
-                       settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints));
+    setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, eyeOutput_, eyeCounter_, emission_, stateBuffer_,
+                       eyePassParameters(cl_uint(stats_.eyePasses), cl_uint(pixels),
+                                         settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints)));
     enqueueKernel(queue, eyeKernel_, pixels);
     queue.enqueueReadBuffer(eyeOutput_, CL_TRUE, 0, pixels * sizeof(HitPoint), eyeSlots_.data());
     stats_.eyeTraceSeconds += secondsSince(start);
@@ -236,7 +246,7 @@ int Renderer::pixelOf(size_t state) const { return stochastic() ? int(state) : h
 void Renderer::refitTree() {
     cl::CommandQueue& queue = opencl_.queue();
     setKernelArguments(refitLeavesKernel_.kernel, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), cl_int(tree_.leafCount()),
-                 hitPointBuffer_, stateBuffer_, radius2Table_, cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b);
+                 hitPointBuffer_, stateBuffer_, radius2Table_, schedule_.tail());
     enqueueKernel(queue, refitLeavesKernel_, tree_.leafCount());
     for (int level = tree_.depth - 1; level >= 0; --level) {
         setKernelArguments(refitLevelKernel_.kernel, kdMaxRadius2_, cl_int((1 << level) - 1), cl_int(1 << level));
@@ -248,10 +258,12 @@ void Renderer::sampleDirectLight(int samples) {
     for (int s = 0; s < samples; ++s) {
         // Counted even with no HitPoint: each call is one sample of every pixel's direct light.
         if (!hitPoints_.empty()) {
-            setKernelArguments(directKernel_.kernel, primitives_, bvhNodes_, materials_, textureImages_, texels_, lights_,
-                               cl_int(scene_.lights.size()),
-                               emitterTriangles_, hitPointBuffer_,
-                               cl_uint(hitPoints_.size()), directSum_, cl_ulong(settings_.seed), cl_ulong(directSamples_));
+            DirectLightParameters parameters{};
+            parameters.seed = settings_.seed;
+            parameters.sampleIndex = cl_ulong(directSamples_);
+            parameters.hitPointCount = cl_uint(hitPoints_.size());
+            parameters.lightCount = cl_int(scene_.lights.size());
+            setKernelArguments(directKernel_.kernel, sceneBuffers_, hitPointBuffer_, directSum_, parameters);
             enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
         }
         ++directSamples_;
@@ -295,11 +307,18 @@ uint64_t Renderer::step(uint64_t photons) {
             photons = settings_.photons - photonsEmitted_;
         }
     } else if (!hitPoints_.empty()) {
-        setKernelArguments(photonKernel_.kernel, primitives_, bvhNodes_, materials_, triangleUvs_, textureImages_, texels_, lights_, cl_int(scene_.lights.size()),
-                     emitterTriangles_, emissionCones_, specularSpheres_, cl_int(specularSphereCount_), float(settings_.causticBoost),
-                     hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, cl_int(tree_.firstLeaf()), radius2Table_,
-                     cl_uint(schedule_.radius2.size()), schedule_.a, schedule_.b, cl_ulong(settings_.seed),
-                     cl_ulong(photonsEmitted_), cl_uint(photons), cl_int(settings_.maxDepth));
+        PhotonPassParameters parameters{};
+        parameters.schedule = schedule_.tail();
+        parameters.seed = settings_.seed;
+        parameters.firstPhoton = photonsEmitted_;
+        parameters.photonCount = cl_uint(photons);
+        parameters.maxDepth = settings_.maxDepth;
+        parameters.lightCount = cl_int(scene_.lights.size());
+        parameters.specularSphereCount = specularSphereCount_;
+        parameters.causticBoost = float(settings_.causticBoost);
+        parameters.kdFirstLeaf = cl_int(tree_.firstLeaf());
+        setKernelArguments(photonKernel_.kernel, sceneBuffers_, emissionCones_, specularSpheres_, hitPointBuffer_, stateBuffer_,
+                           kdNodes_, kdMaxRadius2_, radius2Table_, parameters);
         enqueueKernel(queue, photonKernel_, photons);
         // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
         // (double, or compensated float pairs where the device has no fp64) so 10^9 small

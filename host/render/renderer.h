@@ -16,6 +16,7 @@
 #include "film/image.h"
 #include "render/radius_schedule.h"
 #include "render/reachability.h"
+#include "render/scene_buffers.h"
 #include "scene/scene.h"
 
 namespace ppmcl {
@@ -76,6 +77,7 @@ private:
     Image estimate() const; // snapshot()'s work
     std::string hostMemoryShortage(const char* stage) const;
     SizedKernel makeKernel(const char* name, size_t privateArrayBytes = 0) const;
+    EyePassParameters eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints) const;
     void fixedEyePass();
     void stochasticEyePass();
     void keepReachable();            // drops HitPoints that no light can reach (Skips::facingAway)
@@ -109,8 +111,8 @@ private:
     bool eyePassDue_ = false;                 // the next step starts a new iteration
     size_t kdNodeCapacity_ = 0;               // nodes kdNodes_ and kdMaxRadius2_ can hold
 
-    cl::Buffer primitives_, bvhNodes_, materials_, lights_, emitterTriangles_, emissionCones_, specularSpheres_, camera_;
-    cl::Buffer triangleUvs_, textureImages_, texels_;
+    SceneBuffers sceneBuffers_;
+    cl::Buffer emissionCones_, specularSpheres_, camera_;
     int specularSphereCount_ = 0;
     // directSum_: per statistics, direct light by rays summed over calls; emission_: per pixel,
     // lights seen by eye paths (summed over the stochastic eye passes).

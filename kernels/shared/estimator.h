@@ -16,22 +16,29 @@
  *                                          - (B3(a) - B3(b)) / 6z^2 + O(z^-3),
  * whose differences are formed directly so nothing cancels and nothing is multiplied k times.
  * This never rounds the ratio to 1, which (N + alpha)/(N + 1) in float does near N ~ 1e7. */
-INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, uint tableSize, float a, float b) {
-    if (k < tableSize) return table[k];
-    float last = (float)(tableSize - 1);
+typedef struct {
+    uint tableSize; /* entries of the host's table (the radius2Table buffer) */
+    float a, b;     /* the exponents above */
+    uint unused;
+} ScheduleTail;
+
+INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, ScheduleTail schedule) {
+    if (k < schedule.tableSize) return table[k];
+    float a = schedule.a, b = schedule.b;
+    float last = (float)(schedule.tableSize - 1);
     float z = (float)k;
     /* (a - b) ln(z / last) is taken in one log so its relative accuracy holds for any z. */
     float b2 = (a * a - a) - (b * b - b);
     float b3 = (a * a * a - 1.5f * a * a + 0.5f * a) - (b * b * b - 1.5f * b * b + 0.5f * b);
     float tail = (a - b) * log(z / last) + 0.5f * b2 * (1.0f / z - 1.0f / last) -
                  (b3 / 6.0f) * (1.0f / (z * z) - 1.0f / (last * last));
-    return table[tableSize - 1] * exp(tail);
+    return table[schedule.tableSize - 1] * exp(tail);
 }
 
 /* The per-photon rule's R^2 after k photons of statistics whose R0^2 is initialRadius2: the
  * table holds the schedule for R0 = 1, since R0 may differ from pixel to pixel. */
-INLINE float perPhotonRadius2(float initialRadius2, uint k, GLOBAL const float* table, uint tableSize, float a, float b) {
-    return initialRadius2 * radius2AfterPhotons(k, table, tableSize, a, b);
+INLINE float perPhotonRadius2(float initialRadius2, uint k, GLOBAL const float* table, ScheduleTail schedule) {
+    return initialRadius2 * radius2AfterPhotons(k, table, schedule);
 }
 
 /* Auto R0: radiusFootprints pixel footprints (the pixel's width where its eye path arrives),

@@ -90,10 +90,8 @@ __kernel void queryEach(__global const float4* points, int count, __global const
 
 /* `photons` work-items each offer one photon of equal flux to the same HitPoint. */
 __kernel void feedOneHitPoint(__global HitPointState* state, float distance2, float4 flux,
-                              __global const float* radius2Table, uint tableSize, float scheduleA,
-                              float scheduleB, uint photons) {
-    if (get_global_id(0) < photons)
-        updateHitPoint(state, distance2, flux.xyz, radius2Table, tableSize, scheduleA, scheduleB);
+                              __global const float* radius2Table, ScheduleTail schedule, uint photons) {
+    if (get_global_id(0) < photons) updateHitPoint(state, distance2, flux.xyz, radius2Table, schedule);
 }
 
 /* As if m photons of the given flux had arrived in this batch (the batch rule's sums). */
@@ -124,7 +122,10 @@ __kernel void emitEach(__global const Light* lights, int lightCount, __global co
     if (i >= count) return;
     Rng rng = rngCreate(seed, (ulong)i);
     float3 origin, direction, flux;
-    emitPhoton(lights, lightCount, 0, 0, 0, cones, 0, 0, 1.0f, &rng, &origin, &direction, &flux);
+    SceneView scene = {0};
+    scene.lights = lights;
+    scene.lightCount = lightCount;
+    emitPhoton(&scene, cones, 0, 0, 1.0f, &rng, &origin, &direction, &flux);
     origins[i] = (float4)(origin, 0.0f);
     directions[i] = (float4)(direction, 0.0f);
     fluxes[i] = (float4)(flux, 0.0f);
@@ -141,6 +142,10 @@ __kernel void structSizes(__global int* sizes) {
     sizes[6] = sizeof(HitPoint);
     sizes[7] = sizeof(HitPointState);
     sizes[8] = sizeof(Camera);
+    sizes[9] = sizeof(ScheduleTail);
+    sizes[10] = sizeof(EyePassParameters);
+    sizes[11] = sizeof(PhotonPassParameters);
+    sizes[12] = sizeof(DirectLightParameters);
 }
 
 __kernel void structOffsets(__global int* offsets) {
@@ -169,9 +174,9 @@ __kernel void depositEach(__global const float4* points, __global const float4* 
                           __global const HitPoint* hitPoints, __global HitPointState* states,
                           __global const Material* materials, __global const KdNode* kdNodes,
                           __global const float* kdMaxRadius2, int kdFirstLeaf,
-                          __global const float* radius2Table, uint tableSize, float scheduleA, float scheduleB) {
+                          __global const float* radius2Table, ScheduleTail schedule) {
     uint i = get_global_id(0);
     if (i >= count) return;
-    depositPhoton(points[i].xyz, facings[i].xyz, directions[i].xyz, fluxes[i].xyz, hitPoints, states, materials, kdNodes,
-                  kdMaxRadius2, kdFirstLeaf, radius2Table, tableSize, scheduleA, scheduleB);
+    HitPointView view = {hitPoints, states, kdNodes, kdMaxRadius2, radius2Table, schedule, kdFirstLeaf};
+    depositPhoton(points[i].xyz, facings[i].xyz, directions[i].xyz, fluxes[i].xyz, &view, materials);
 }
