@@ -49,6 +49,7 @@ add_library(ppmcl_scene STATIC
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
   host/scene/shape_loader.cpp
+  host/scene/instances.cpp
   host/scene/light_loader.cpp
   host/scene/material_loader.cpp
   host/scene/texture_loader.cpp
@@ -80,6 +81,7 @@ add_library(ppmcl_core STATIC
   host/render/radius_schedule.cpp
   host/render/reachability.cpp
   host/render/renderer.cpp
+  host/render/render_plan.cpp
   host/film/image.cpp
   host/film/metrics.cpp
   host/util/atomic_file.cpp

@@ -110,8 +110,8 @@ void TraceRay(benchmark::State& state) {
     int hits = 0;
     for (auto _ : state) {
         float3 direction = normalize(MAKE_FLOAT3(u(rng), u(rng), u(rng)));
-        int index;
-        hits += traceRay(bvh.nodes.data(), bvh.primitives.data(), MAKE_FLOAT3(0, 0, 0), direction, 0, NO_HIT, 0, &index) != NO_HIT;
+        int index, instanceMet;
+        hits += traceRay(bvh.nodes.data(), bvh.primitives.data(), bvh.instances.data(), MAKE_FLOAT3(0, 0, 0), direction, 0, NO_HIT, 0, &index, &instanceMet) != NO_HIT;
     }
     benchmark::DoNotOptimize(hits);
     state.SetItemsProcessed(state.iterations());

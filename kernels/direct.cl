@@ -36,6 +36,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
     if (i >= parameters.hitPointCount) return;
     ulong seed = parameters.seed, sampleIndex = parameters.sampleIndex;
     int lightCount = parameters.lightCount;
+    SceneView scene = SCENE_VIEW(lightCount);
     float3 point = hitPoints[i].position.xyz;
     float3 normal = hitPoints[i].normal.xyz;
     float3 origin = point + normal * hitPoints[i].position.w; /* the eye pass stored the spawn offset in w */
@@ -47,7 +48,6 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
     /* Streams by (call, HitPoint), disjoint whatever the HitPoint count of each pass. */
     Rng rng = rngCreate(seed ^ 0xD1EC7UL, (sampleIndex << 32) + i);
     float3 irradiance = (float3)(0.0f);
-    int unusedPrimitive;
     for (int l = 0; l < lightCount; ++l) {
         __global const Light* light = lights + l;
         /* Distance and cosine from the HitPoint itself: an offset origin would bias grazing
@@ -75,7 +75,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
                 tLight -= sphereSpawnOffset(light->position.xyz, radius, target, outward);
                 if (tLight <= 0.0f) continue;
             }
-            if (traceRay(nodes, primitives, origin, direction, 0.0f, tLight, 1, &unusedPrimitive) != NO_HIT)
+            if (occluded(&scene, origin, direction, tLight))
                 continue;
             irradiance += light->radiance.xyz * (cosine * 2.0f * PI_F * oneMinusCosMax * hitPointResponse(hitPoints + i, materials, direction));
             continue;
@@ -100,7 +100,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
             float shadowLength = length(shadowRay);
             float stop = shadowLength - parallelogramSpawnOffset(light->position.xyz, edge1, edge2, area / length(area), target);
             if (stop <= 0.0f ||
-                traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, stop, 1, &unusedPrimitive) != NO_HIT)
+                occluded(&scene, origin, shadowRay / shadowLength, stop))
                 continue;
             irradiance += light->radiance.xyz * (cosine * areaCosine / pointDistance2 * hitPointResponse(hitPoints + i, materials, direction));
             continue;
@@ -125,7 +125,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
             float shadowLength = length(shadowRay);
             float stop = shadowLength - parallelogramSpawnOffset(corner, edge1, edge2, emitting, target);
             if (stop <= 0.0f ||
-                traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, stop, 1, &unusedPrimitive) != NO_HIT)
+                occluded(&scene, origin, shadowRay / shadowLength, stop))
                 continue;
             irradiance += light->radiance.xyz * (cosine * lightCosine * light->position.w / pointDistance2 *
                                                  hitPointResponse(hitPoints + i, materials, direction));
@@ -151,7 +151,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
                 arriving = environmentRadiance(light, textureImages, texels, direction) * (cosine / density);
             }
             if (dot(direction, normal) <= 0.0f) continue; /* below the surface itself */
-            if (traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT) continue;
+            if (occluded(&scene, origin, direction, NO_HIT)) continue;
             irradiance += arriving * hitPointResponse(hitPoints + i, materials, direction);
             continue;
         }
@@ -170,7 +170,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
             }
             float cosine = receiverCosine(towardLight, normal, shading) * sunWeight;
             if (cosine <= 0.0f ||
-                traceRay(nodes, primitives, origin, towardLight, 0.0f, NO_HIT, 1, &unusedPrimitive) != NO_HIT)
+                occluded(&scene, origin, towardLight, NO_HIT))
                 continue;
             irradiance += light->radiance.xyz * (cosine * hitPointResponse(hitPoints + i, materials, towardLight));
             continue;
@@ -189,7 +189,7 @@ __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, _
         if (cosine <= 0.0f) continue;
         float3 shadowRay = light->position.xyz - origin;
         float shadowLength = length(shadowRay);
-        if (traceRay(nodes, primitives, origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unusedPrimitive) != NO_HIT)
+        if (occluded(&scene, origin, shadowRay / shadowLength, shadowLength))
             continue;
         irradiance += light->radiance.xyz * (falloff * cosine / distance2 * hitPointResponse(hitPoints + i, materials, direction));
     }

@@ -32,10 +32,10 @@ typedef struct {
  * environment where the ray leaves the scene. Shadow
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
-inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction, int* primitiveIndex, float3* emitted) {
+inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction, RayHit* met, float3* emitted) {
     __global const Light* lights = scene->lights;
     int lightCount = scene->lightCount;
-    float t = traceRay(scene->nodes, scene->primitives, origin, direction, 0.0f, NO_HIT, 0, primitiveIndex);
+    float t = traceSceneRay(scene, origin, direction, NO_HIT, 0, met);
     *emitted = (float3)(0.0f);
 #ifdef HAS_SPHERE_LIGHTS
     int lightHit = -1;
@@ -48,7 +48,7 @@ inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction
         }
     }
     if (lightHit >= 0) {
-        *primitiveIndex = -1;
+        met->primitive = -1;
         *emitted = lights[lightHit].radiance.xyz;
         return t;
     }
@@ -69,10 +69,10 @@ inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction
     }
 #endif
 #ifdef HAS_EMITTING_SHAPES
-    if (t != NO_HIT) {
-        __global const Primitive* primitive = scene->primitives + *primitiveIndex;
-        if (primitive->emitter > 0 && emitsToward(primitive, origin, direction, t))
-            *emitted = lights[primitive->emitter - 1].radiance.xyz;
+    /* Emitting shapes are never instanced (the loader refuses it): the primitive is in world coordinates. */
+    if (t != NO_HIT && met->instance < 0 && scene->primitives[met->primitive].emitter > 0) {
+        Primitive primitive = scene->primitives[met->primitive];
+        if (emitsToward(&primitive, origin, direction, t)) *emitted = lights[primitive.emitter - 1].radiance.xyz;
     }
 #endif
     return t;
@@ -128,16 +128,16 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
 
     while (stackSize > 0) {
         EyeRay ray = stack[--stackSize];
-        int primitiveIndex;
+        RayHit met;
         float3 lightSeen;
-        float t = traceEyeRay(&scene, ray.origin, ray.direction, &primitiveIndex, &lightSeen);
+        float t = traceEyeRay(&scene, ray.origin, ray.direction, &met, &lightSeen);
         emitted += ray.weight * ray.emissionScale * lightSeen;
-        if (t == NO_HIT || primitiveIndex < 0) continue; /* a sphere light (seen, blocking nothing else) or nothing */
-        __global const Primitive* primitive = primitives + primitiveIndex;
-        __global const Material* material = materials + primitive->material;
-        SurfaceHit hit = surfaceHit(primitive, ray.origin, ray.direction, t);
+        if (t == NO_HIT || met.primitive < 0) continue; /* a sphere light (seen, blocking nothing else) or nothing */
+        Primitive primitive = hitPrimitive(&scene, met);
+        __global const Material* material = materials + primitive.material;
+        SurfaceHit hit = surfaceHit(&primitive, ray.origin, ray.direction, t);
 #ifdef HAS_MESH_UVS
-        meshTextureCoordinates(primitive, triangleUvs, &hit);
+        meshTextureCoordinates(&primitive, triangleUvs, &hit);
 #endif
         float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
         float3 point = hit.point, normal = hit.normal;
@@ -169,9 +169,9 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
                 }
 #if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
                 if (followed) {
-                    int unusedPrimitive;
+                    RayHit unused;
                     float3 mirroredLight;
-                    traceEyeRay(&scene, mirrored.origin, mirrored.direction, &unusedPrimitive, &mirroredLight);
+                    traceEyeRay(&scene, mirrored.origin, mirrored.direction, &unused, &mirroredLight);
                     emitted += mirrored.weight * coat * mirroredLight;
                 }
 #endif
@@ -204,7 +204,7 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
                 hitPoint->outgoing = (float4)(-ray.direction, materialIsLambertian(material) ? 0.0f : 1.0f);
                 hitPoint->pixel = pixel;
                 hitPoint->state = pixel; /* the fixed eye pass's host gives each its own */
-                hitPoint->material = primitive->material;
+                hitPoint->material = primitive.material;
                 hitPoint->shadingNormal = encodeOctahedral(shadingFacing);
             }
             continue;
@@ -227,9 +227,9 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
 #if defined(HAS_SPHERE_LIGHTS) || defined(HAS_EMITTING_SHAPES) || defined(HAS_ENVIRONMENT) || defined(HAS_SUN_DISCS)
         /* The other branch's first segment, for its emission only (see EyeRay.emissionScale). */
         if (split) {
-            int unusedPrimitive;
+            RayHit unused;
             float3 otherLight;
-            traceEyeRay(&scene, other.origin, other.direction, &unusedPrimitive, &otherLight);
+            traceEyeRay(&scene, other.origin, other.direction, &unused, &otherLight);
             emitted += ray.weight * next.otherWeight * (1.0f - next.branchProbability) * otherLight;
             chosen.emissionScale = next.branchProbability;
         }

@@ -76,15 +76,14 @@ __kernel void tracePhotons(SCENE_PARAMETERS __global const EmissionCone* cones, 
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
     for (int depth = 0; depth < parameters.maxDepth; ++depth) {
-        int primitiveIndex;
-        float t = traceRay(nodes, primitives, origin, direction, 0.0f, NO_HIT, 0,
-                           &primitiveIndex);
+        RayHit met;
+        float t = traceSceneRay(&scene, origin, direction, NO_HIT, 0, &met);
         if (t == NO_HIT) return;
-        __global const Primitive* primitive = primitives + primitiveIndex;
-        __global const Material* material = materials + primitive->material;
-        SurfaceHit hit = surfaceHit(primitive, origin, direction, t);
+        Primitive primitive = hitPrimitive(&scene, met);
+        __global const Material* material = materials + primitive.material;
+        SurfaceHit hit = surfaceHit(&primitive, origin, direction, t);
 #ifdef HAS_MESH_UVS
-        meshTextureCoordinates(primitive, triangleUvs, &hit);
+        meshTextureCoordinates(&primitive, triangleUvs, &hit);
 #endif
         float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
         float3 point = hit.point, normal = hit.normal;

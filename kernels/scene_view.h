@@ -4,6 +4,7 @@
 #ifndef PPMCL_SCENE_VIEW_H
 #define PPMCL_SCENE_VIEW_H
 
+#include "shared/geometry.h"
 #include "shared/pass_parameters.h"
 #include "shared/types.h"
 
@@ -19,5 +20,30 @@ typedef struct {
 #define SCENE_PARAMETERS SCENE_BUFFERS(SCENE_PARAMETER)
 #define SCENE_INITIALISER(type, name) name,
 #define SCENE_VIEW(lightCountValue) {SCENE_BUFFERS(SCENE_INITIALISER) (lightCountValue)}
+
+/* What a ray met: the primitive, and the instance it was met in (-1: the scene's own). */
+typedef struct {
+    int primitive;
+    int instance;
+} RayHit;
+
+inline float traceSceneRay(const SceneView* scene, float3 origin, float3 direction, float tMax, int anyHit, RayHit* hit) {
+    return traceRay(scene->nodes, scene->primitives, scene->instances, origin, direction, 0.0f, tMax, anyHit, &hit->primitive,
+                    &hit->instance);
+}
+
+/* Whether anything lies on the ray before tMax (a shadow ray). */
+inline int occluded(const SceneView* scene, float3 origin, float3 direction, float tMax) {
+    RayHit unused;
+    return traceSceneRay(scene, origin, direction, tMax, 1, &unused) != NO_HIT;
+}
+
+/* The primitive a ray met, in world coordinates: a private copy that the code after the hit reads. */
+inline Primitive hitPrimitive(const SceneView* scene, RayHit hit) {
+#ifdef HAS_INSTANCES
+    if (hit.instance >= 0) return instancePrimitive(scene->primitives + hit.primitive, scene->instances + hit.instance);
+#endif
+    return scene->primitives[hit.primitive];
+}
 
 #endif

@@ -123,8 +123,8 @@ int expectBruteForceHits(const std::vector<Primitive>& primitives, const Bvh& bv
             float t = intersectPrimitive(&p, origin, direction, 1e-4f, NO_HIT);
             if (t < best) { best = t; bestIndex = p.material; }
         }
-        int index;
-        float t = traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, direction, 1e-4f, NO_HIT, 0, &index);
+        int index, instanceMet;
+        float t = traceRay(bvh.nodes.data(), bvh.primitives.data(), bvh.instances.data(), origin, direction, 1e-4f, NO_HIT, 0, &index, &instanceMet);
         if (t != best) {
             ADD_FAILURE() << "ray " << ray << ": t " << t << ", brute force " << best;
             return hits;
@@ -139,7 +139,7 @@ int expectBruteForceHits(const std::vector<Primitive>& primitives, const Bvh& bv
         if (found.material != bestIndex) {
             EXPECT_EQ(intersectPrimitive(&found, origin, direction, 1e-4f, NO_HIT), best) << "ray " << ray;
         }
-        EXPECT_NE(traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, direction, 1e-4f, NO_HIT, 1, &index), NO_HIT);
+        EXPECT_NE(traceRay(bvh.nodes.data(), bvh.primitives.data(), bvh.instances.data(), origin, direction, 1e-4f, NO_HIT, 1, &index, &instanceMet), NO_HIT);
     }
     return hits;
 }
@@ -173,8 +173,8 @@ TEST(SahBvh, NoPrimitivesMakeOneEmptyLeafThatNothingHits) {
     Bvh bvh = buildBvh({});
     ASSERT_EQ(bvh.nodes.size(), 1u);
     checkStructure(bvh, 8);
-    int index;
-    EXPECT_EQ(traceRay(bvh.nodes.data(), bvh.primitives.data(), MAKE_FLOAT3(0, 0, 0), MAKE_FLOAT3(0, 0, 1), 0.0f, NO_HIT, 0, &index), NO_HIT);
+    int index, instanceMet;
+    EXPECT_EQ(traceRay(bvh.nodes.data(), bvh.primitives.data(), bvh.instances.data(), MAKE_FLOAT3(0, 0, 0), MAKE_FLOAT3(0, 0, 1), 0.0f, NO_HIT, 0, &index, &instanceMet), NO_HIT);
     EXPECT_EQ(index, -1);
 }
 

@@ -467,8 +467,8 @@ int expectAtLeastThePointLightsLight(const Scene& scene, const Renderer& rendere
             if (cosine <= 0) continue;
             float3 shadowRay = XYZ(light.position) - origin;
             float shadowLength = length(shadowRay);
-            int unused;
-            if (traceRay(bvh.nodes.data(), bvh.primitives.data(), origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unused) != NO_HIT)
+            int unused, instanceMet;
+            if (traceRay(bvh.nodes.data(), bvh.primitives.data(), bvh.instances.data(), origin, shadowRay / shadowLength, 0.0f, shadowLength, 1, &unused, &instanceMet) != NO_HIT)
                 continue;
             double irradiance[3] = {light.radiance.x * cosine / distance2, light.radiance.y * cosine / distance2,
                                     light.radiance.z * cosine / distance2};

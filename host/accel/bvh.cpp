@@ -280,6 +280,29 @@ Bvh buildBvh(const std::vector<Primitive>& primitives, BvhSplit split, int maxLe
     return bvh;
 }
 
+Bvh buildSceneBvh(const Scene& scene, BvhSplit split) {
+    int levelDepth = scene.instances.empty() ? BVH_MAX_DEPTH : BVH_MAX_DEPTH / 2;
+    Bvh bvh = buildBvh(scene.primitives, split, 8, levelDepth);
+    bvh.topLevelNodes = bvh.nodes.size();
+    std::vector<int> roots;
+    int meshDepth = 0;
+    for (const InstancedMesh& mesh : scene.instancedMeshes) {
+        Bvh own = buildBvh(mesh.triangles, split, 8, levelDepth);
+        int nodeBase = int(bvh.nodes.size()), primitiveBase = int(bvh.primitives.size());
+        roots.push_back(nodeBase);
+        for (BvhNode node : own.nodes) {
+            node.next += node.count >= 0 ? primitiveBase : nodeBase; // a leaf's first primitive, or the second child
+            bvh.nodes.push_back(node);
+        }
+        bvh.primitives.insert(bvh.primitives.end(), own.primitives.begin(), own.primitives.end());
+        meshDepth = std::max(meshDepth, own.depth);
+    }
+    if (!scene.instances.empty()) bvh.depth += meshDepth + 1; // the instance's box is one more level
+    bvh.instances = scene.instances;
+    for (Instance& instance : bvh.instances) instance.root = roots[size_t(instance.mesh)];
+    return bvh;
+}
+
 double surfaceAreaCost(const Bvh& bvh) {
     if (bvh.nodes.empty()) return 0;
     auto area = [&](const BvhNode& n) {

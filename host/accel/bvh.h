@@ -6,10 +6,14 @@
 
 namespace ppmcl {
 
+struct Scene;
+
 struct Bvh {
     std::vector<BvhNode> nodes;
     std::vector<Primitive> primitives; // reordered so each leaf owns a contiguous range
-    int depth = 0;                      // edges from the root to the deepest leaf
+    int depth = 0;                      // edges from the root to the deepest leaf (through an instance: both levels)
+    std::vector<Instance> instances;    // buildSceneBvh: the scene's, their roots set
+    size_t topLevelNodes = 0;           // buildSceneBvh: nodes of the top level (the rest are the instanced meshes')
 };
 
 enum class BvhSplit {
@@ -27,6 +31,12 @@ enum class BvhSplit {
 // device's traversal stack) whatever the input: near the limit, nodes are halved by count.
 Bvh buildBvh(const std::vector<Primitive>& primitives, BvhSplit split = BvhSplit::SurfaceArea, int maxLeafSize = 8,
              int maxDepth = BVH_MAX_DEPTH);
+
+// The scene's tree in two levels: the top level over scene.primitives (an instance as its
+// box) first, then each instanced mesh's own tree, its node and primitive indices offset into
+// the same arrays, and every instance's root set. With instances, each level keeps within
+// half the traversal stack's depth, so that a ray's walk through both fits it.
+Bvh buildSceneBvh(const Scene& scene, BvhSplit split = BvhSplit::SurfaceArea);
 
 // The tree's expected cost for a ray through its root box under the surface area heuristic's
 // model (BVH_TRAVERSAL_COST per node visited, 1 per primitive tested).

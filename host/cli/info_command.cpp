@@ -29,6 +29,8 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
             std::cout << "scene:      " << scene.path << "\n"
                       << "camera:     " << scene.camera.width << "x" << scene.camera.height << ", fov " << scene.camera.fovY << "\n"
                       << "primitives: " << scene.primitives.size() << " (" << scene.triangleCount() << " triangles)\n"
+                      << "instances:  " << scene.instances.size() << " of " << scene.instancedMeshes.size() << " mesh(es); "
+                      << scene.storedTriangleCount() << " triangles stored\n"
                       << "materials:  " << scene.materials.size() << "\n"
                       << "lights:     " << scene.lights.size() << "\n"
                       << "extent:     " << scene.extent() << "\n"
@@ -38,13 +40,14 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                       << "kernel options:\n";
             int status = withOpenCl([&]() -> int {
                 OpenClContext opencl(options->device);
-                for (const KernelOption& o : kernelOptions(scene, s, opencl.description()))
-                    std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
                 Renderer renderer(scene, s, opencl);
+                const RenderPlan& plan = renderer.plan();
+                for (const KernelOption& o : plan.kernelOptions) std::cout << "  -D " << o.define << "   (" << o.why << ")\n";
                 renderer.begin();
                 std::cout << "device:     " << opencl.description().name << "\n"
                           << "BVH:        " << renderer.bvh().nodes.size() << " nodes, depth " << renderer.bvh().depth << ", built in "
                           << renderer.stats().bvhSeconds << " s\n"
+                          << "ray offsets: per hit, from the float error of the hit point (kernels/shared/geometry.h); no scene-wide epsilon\n"
                           << "HitPoints:  " << renderer.stats().hitPoints << "\n"
                           << "skipped:\n";
                 auto line = [](bool on, const char* what) { std::cout << "  " << (on ? "yes  " : "no   ") << what << "\n"; };
@@ -59,7 +62,7 @@ void addInfoCommand(CLI::App& app, std::function<int()>& run) {
                 std::cout << "  " << (renderer.stats().hitPointsFacingAway > 0 ? "yes  " : "no   ")
                           << "HitPoints on sides that no light or surface faces (" << renderer.stats().hitPointsFacingAway
                           << (s.skips.facingAway ? " not stored)\n" : ": --no-skip=facing-away)\n");
-                EmissionGuide guide = guideEmission(scene, s.skips, s.causticBoost);
+                const EmissionGuide& guide = plan.guide;
                 double wasted = 0;
                 for (const Light& l : guide.lights) wasted += l.selectProbability * guide.skippedDirections(l);
                 std::cout << "  " << (wasted > 0 ? "yes  " : "no   ") << "photons into directions that miss all geometry ("

@@ -20,14 +20,15 @@ int eyeStackSize(const RenderSettings& settings) {
 }
 
 std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
-                                        const DeviceDescription& device) {
+                                        const DeviceDescription& device, const EmissionGuide& guide) {
     std::vector<KernelOption> options;
     auto add = [&](bool condition, const std::string& define, const std::string& why) {
         if (condition) options.push_back({define, why});
     };
     add(scene.hasPrimitive(PRIMITIVE_SPHERE), "HAS_SPHERES", "the scene has spheres");
-    add(scene.hasPrimitive(PRIMITIVE_QUAD) || scene.hasPrimitive(PRIMITIVE_TRIANGLE), "HAS_PARALLELOGRAMS",
-        "the scene has quads or triangles");
+    add(scene.hasPrimitive(PRIMITIVE_QUAD) || scene.hasPrimitive(PRIMITIVE_TRIANGLE) || scene.hasPrimitive(PRIMITIVE_INSTANCE),
+        "HAS_PARALLELOGRAMS", "the scene has quads or triangles");
+    add(scene.hasPrimitive(PRIMITIVE_INSTANCE), "HAS_INSTANCES", "meshes are instanced (a two-level BVH)");
     add(scene.hasMaterial(MATERIAL_MIRROR), "HAS_MIRROR", "a shape is a mirror");
     add(scene.hasMaterial(MATERIAL_DIELECTRIC), "HAS_GLASS", "a shape is a dielectric (glass)");
     add(scene.hasMaterial(MATERIAL_CONDUCTOR), "HAS_CONDUCTOR", "a shape is a rough conductor");
@@ -37,15 +38,13 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(scene.hasLight(LIGHT_SPHERE), "HAS_SPHERE_LIGHTS", "the scene has sphere lights");
     add(scene.hasLight(LIGHT_QUAD), "HAS_QUAD_LIGHTS", "a quad emits light");
     add(scene.hasLight(LIGHT_MESH), "HAS_MESH_LIGHTS", "a mesh emits light");
-    add(std::any_of(scene.primitives.begin(), scene.primitives.end(), [](const Primitive& p) { return (p.attributes & PRIMITIVE_SMOOTH) != 0; }),
-        "HAS_SHADING_NORMALS", "a mesh has vertex normals (smooth shading)");
+    add(scene.hasSmoothShading(), "HAS_SHADING_NORMALS", "a mesh has vertex normals (smooth shading)");
     add(scene.hasLight(LIGHT_SPOT), "HAS_SPOT_LIGHTS", "the scene has spot lights");
     add(scene.hasLight(LIGHT_DIRECTIONAL), "HAS_DIRECTIONAL_LIGHTS", "the scene has directional lights");
     add(std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.type == LIGHT_DIRECTIONAL && l.edge2.x > 0; }),
         "HAS_SUN_DISCS", "a directional light has an angular diameter (eye rays that leave the scene see its disc)");
     add(scene.hasLight(LIGHT_ENVIRONMENT), "HAS_ENVIRONMENT", "the scene has an environment light (eye rays that leave the scene see it)");
     add(scene.hasEmittingShape(), "HAS_EMITTING_SHAPES", "a shape emits light (eye rays see it where they meet it)");
-    EmissionGuide guide = guideEmission(scene, settings.skips, settings.causticBoost);
     add(guide.causticLights > 0, "HAS_EMISSION_CONES", "caustic guiding: point lights aim a share of their photons at mirrors and glass");
     add(guide.guidesBounces(), "HAS_BOUNCE_GUIDING", "caustic guiding: diffuse bounces aim a share of photons at mirrors and glass");
     add(settings.eye == EyeMode::Stochastic, "EYE_STOCHASTIC", "--eye stochastic: a new eye pass per iteration, statistics per pixel");

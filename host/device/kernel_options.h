@@ -14,8 +14,12 @@ struct KernelOption {
     std::string why;
 };
 
+struct EmissionGuide;
+
+// The options; the guide says which caustic guiding the lights get (render/render_plan.cpp
+// computes both, once).
 std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings& settings,
-                                        const DeviceDescription& device);
+                                        const DeviceDescription& device, const EmissionGuide& guide);
 
 // EYE_STACK_SIZE: rays the eye pass keeps per work-item (kernels/eye.cl), each an EyeRay of
 // EyeRayBytes (three float3, 16 bytes each in OpenCL C, and an int, padded to 16).

@@ -19,6 +19,7 @@ float farthestInFront(const float lo[3], const float hi[3], glm::vec3 point, glm
 
 float farthestInFront(const Primitive& p, glm::vec3 point, glm::vec3 normal) {
     if (p.type == PRIMITIVE_SPHERE) return glm::dot(vec(p.a) - point, normal) + p.a.w;
+    if (p.type == PRIMITIVE_INSTANCE) return farthestInFront(&p.a.x, &p.edge1.x, point, normal); // its world box
     glm::vec3 a = vec(p.a), e1 = vec(p.edge1), e2 = vec(p.edge2);
     float d = std::max({glm::dot(a - point, normal), glm::dot(a + e1 - point, normal), glm::dot(a + e2 - point, normal)});
     if (p.type == PRIMITIVE_QUAD) d = std::max(d, glm::dot(a + e1 + e2 - point, normal));

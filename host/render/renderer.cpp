@@ -27,6 +27,7 @@ Renderer::Renderer(const Scene& scene, const RenderSettings& settings, OpenClCon
     : scene_(scene), settings_(settings), opencl_(opencl), workGroupRequest_(workGroupRequest) {
     stats_.device = opencl.description().name;
     settings_.batch = resolvedBatch(settings, scene.camera.width, scene.camera.height);
+    plan_ = makeRenderPlan(scene_, settings_, opencl.description());
 }
 
 template <typename T>
@@ -65,8 +66,8 @@ SizedKernel Renderer::makeKernel(const char* name, size_t privateArrayBytes) con
 void Renderer::begin() {
     auto start = Clock::now();
     opencl_.setProgramCache(settings_.skips.programCache);
-    program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(kernelOptions(scene_, settings_, opencl_.description())));
-    eyeKernel_ = makeKernel("eyePass", size_t(eyeStackSize(settings_)) * EyeRayBytes);
+    program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(plan_.kernelOptions));
+    eyeKernel_ = makeKernel("eyePass", size_t(plan_.eyeStackSize) * EyeRayBytes);
     photonKernel_ = makeKernel("tracePhotons");
     endBatchKernel_ = makeKernel("endBatch");
     refitLeavesKernel_ = makeKernel("refitLeaves");
@@ -75,16 +76,17 @@ void Renderer::begin() {
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
-    bvh_ = buildBvh(scene_.primitives);
+    bvh_ = buildSceneBvh(scene_);
     stats_.bvhSeconds = secondsSince(start);
     reachability_ = std::make_unique<Reachability>(scene_, bvh_);
     sceneBuffers_.primitives = upload("primitives", bvh_.primitives);
     sceneBuffers_.nodes = upload("the scene BVH", bvh_.nodes);
+    sceneBuffers_.instances = upload("instances", bvh_.instances);
     sceneBuffers_.materials = upload("materials", scene_.materials);
     sceneBuffers_.triangleUvs = upload("texture coordinates", scene_.triangleUvs);
     sceneBuffers_.textureImages = upload("texture images", scene_.textureImages);
     sceneBuffers_.texels = upload("texels", scene_.texels);
-    EmissionGuide guide = guideEmission(scene_, settings_.skips, settings_.causticBoost);
+    const EmissionGuide& guide = plan_.guide;
     sceneBuffers_.lights = upload("lights", guide.lights);
     sceneBuffers_.emitterTriangles = upload("the emitting meshes' triangles", scene_.emitterTriangles);
     powerUnit_ = guide.powerUnit;
@@ -278,10 +280,6 @@ void Renderer::refreshStates() const {
     statesStale_ = false;
 }
 
-bool Renderer::photonPassNeeded() const {
-    return !(settings_.skips.photonPass && settings_.direct == DirectLight::Rays && !scene_.canInterreflect());
-}
-
 uint64_t Renderer::step(uint64_t photons) {
     if (photons == 0) photons = settings_.batch; // "a batch": the caller need not resolve auto
     // Batches ramp up from batch/16, doubling: the first photons meet radii still at R0 and a
@@ -394,7 +392,7 @@ Image Renderer::estimate() const {
         totals.resize(4 * stateCount);
         queue.enqueueReadBuffer(deviceTotals_, CL_TRUE, 0, totals.size() * sizeof(double), totals.data());
     }
-    bool doubleTotals = accumulatesInDouble(settings_, opencl_.description());
+    bool doubleTotals = plan_.accumulateInDouble;
     auto total = [&](size_t i) {
         if (doubleTotals) return glm::dvec3(totals[4 * i], totals[4 * i + 1], totals[4 * i + 2]);
         float pairs[8];

@@ -16,6 +16,7 @@
 #include "film/image.h"
 #include "render/radius_schedule.h"
 #include "render/reachability.h"
+#include "render/render_plan.h"
 #include "render/scene_buffers.h"
 #include "scene/scene.h"
 
@@ -59,7 +60,8 @@ public:
     bool finished() const { return photonsEmitted_ >= settings_.photons; }
     // False when the scene has no light that photons could carry (see Skips::photonPass):
     // the image is complete after the eye pass and step() traces nothing.
-    bool photonPassNeeded() const;
+    bool photonPassNeeded() const { return plan_.photonPassNeeded; }
+    const RenderPlan& plan() const { return plan_; }
 
     // The current estimate: a valid image after any number of batches.
     Image snapshot() const;
@@ -94,6 +96,7 @@ private:
     const Scene& scene_;
     RenderSettings settings_;
     OpenClContext& opencl_;
+    RenderPlan plan_;
     cl::Program program_;
     WorkGroupRequest workGroupRequest_;
     SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_;

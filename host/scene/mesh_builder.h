@@ -13,9 +13,10 @@ namespace ppmcl {
 
 class MeshBuilder {
 public:
-    // fail throws the loader's SceneError naming the mesh field and file.
-    MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading, bool keepUvs,
-                std::function<void(const std::string&)> fail);
+    // fail throws the loader's SceneError naming the mesh field and file. Triangles go to
+    // target (scene.primitives, or an instanced mesh's), texture coordinates to the scene's.
+    MeshBuilder(Scene& scene, std::vector<Primitive>& target, int material, const glm::dmat4& toWorld, bool smoothShading,
+                bool keepUvs, std::function<void(const std::string&)> fail);
 
     // One face in the file's coordinates; normals is null or 3 normals (any length; zero or
     // non-finite ones leave the face flat); uvs null or its vertices' texture coordinates,
@@ -34,6 +35,7 @@ public:
 
 private:
     Scene& scene_;
+    std::vector<Primitive>& target_;
     int material_;
     glm::dmat4 toWorld_;
     glm::dmat3 normalMatrix_;

@@ -129,9 +129,9 @@ void loadObjMesh(const std::string& file, MeshBuilder& builder, const std::funct
 
 } // namespace
 
-MeshBuilder::MeshBuilder(Scene& scene, int material, const glm::dmat4& toWorld, bool smoothShading, bool keepUvs,
-                         std::function<void(const std::string&)> fail)
-    : scene_(scene), material_(material), toWorld_(toWorld),
+MeshBuilder::MeshBuilder(Scene& scene, std::vector<Primitive>& target, int material, const glm::dmat4& toWorld, bool smoothShading,
+                         bool keepUvs, std::function<void(const std::string&)> fail)
+    : scene_(scene), target_(target), material_(material), toWorld_(toWorld),
       // Normals are directions: they move by the inverse transpose of the placement.
       normalMatrix_(glm::transpose(glm::inverse(glm::dmat3(toWorld)))), smoothShading_(smoothShading), keepUvs_(keepUvs), fail_(std::move(fail)) {}
 
@@ -179,7 +179,7 @@ void MeshBuilder::add(const glm::dvec3 positions[3], const glm::dvec3* normals, 
         scene_.triangleUvs.push_back({float4{float(uvs[0].x), float(v[0]), float(uvs[1].x), float(v[1])},
                                       float4{float(uvs[2].x), float(v[2]), 0, 0}});
     }
-    scene_.primitives.push_back(p);
+    target_.push_back(p);
     ++added_;
 }
 
@@ -187,7 +187,7 @@ void MeshBuilder::finish() const {
     if (added_ == 0) fail_(degenerate_ ? "every triangle is degenerate" : "no triangles; expected a mesh with faces");
 }
 
-void loadMesh(Scene& scene, const std::string& file, const std::string& meshField, int material,
+void loadMesh(Scene& scene, std::vector<Primitive>& target, const std::string& file, const std::string& meshField, int material,
               const glm::dmat4& toWorld, bool smoothShading, bool flipTextureV) {
     bool textured = scene.materials[size_t(material)].texture != TEXTURE_NONE;
     auto fail = [&](const std::string& why) {
@@ -198,7 +198,7 @@ void loadMesh(Scene& scene, const std::string& file, const std::string& meshFiel
     bool obj = extension == ".obj", assimp = extension == ".ply" || extension == ".gltf" || extension == ".glb";
     if (!obj && !assimp) fail("expected a mesh file ending in .obj, .ply, .gltf or .glb");
     if (!std::filesystem::is_regular_file(file)) fail("no such file; expected a mesh");
-    MeshBuilder builder(scene, material, toWorld, smoothShading, textured, fail);
+    MeshBuilder builder(scene, target, material, toWorld, smoothShading, textured, fail);
     builder.flipTextureV(flipTextureV);
     if (obj) loadObjMesh(file, builder, fail);
     else loadAssimpMesh(file, builder, fail);

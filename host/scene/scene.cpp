@@ -45,8 +45,21 @@ bool Scene::hasLight(int type) const {
     return std::any_of(lights.begin(), lights.end(), [&](const Light& l) { return l.type == type; });
 }
 int Scene::triangleCount() const {
-    return (int)std::count_if(primitives.begin(), primitives.end(),
-                              [](const Primitive& p) { return p.type == PRIMITIVE_TRIANGLE; });
+    size_t count = 0;
+    for (const Primitive& p : primitives)
+        count += p.type == PRIMITIVE_TRIANGLE ? 1 : p.type == PRIMITIVE_INSTANCE ? instancedMeshes[size_t(instances[size_t(p.attributes)].mesh)].triangles.size() : 0;
+    return int(std::min<size_t>(count, size_t(INT32_MAX)));
+}
+size_t Scene::storedTriangleCount() const {
+    size_t count = size_t(std::count_if(primitives.begin(), primitives.end(), [](const Primitive& p) { return p.type == PRIMITIVE_TRIANGLE; }));
+    for (const InstancedMesh& mesh : instancedMeshes) count += mesh.triangles.size();
+    return count;
+}
+bool Scene::hasSmoothShading() const {
+    auto smooth = [](const Primitive& p) { return (p.attributes & PRIMITIVE_SMOOTH) != 0 && p.type == PRIMITIVE_TRIANGLE; };
+    return std::any_of(primitives.begin(), primitives.end(), smooth) ||
+           std::any_of(instancedMeshes.begin(), instancedMeshes.end(),
+                       [&](const InstancedMesh& m) { return std::any_of(m.triangles.begin(), m.triangles.end(), smooth); });
 }
 
 bool Scene::hasEmittingShape() const {
@@ -63,6 +76,7 @@ bool Scene::canInterreflect() const {
                     [&](const Primitive& p) { return materialMakesCaustics(&materials[p.material]); }))
         return true;
     if (primitives.empty()) return false;
+    if (hasPrimitive(PRIMITIVE_INSTANCE)) return true; // a mesh placed anywhere: assumed to see the rest
     if (hasPrimitive(PRIMITIVE_SPHERE)) {
         // A lone sphere lit from outside is convex to every photon: its outside cannot see
         // itself. Lit from inside, its inside lights itself.
@@ -117,6 +131,9 @@ Bounds primitiveBounds(const Primitive& p) {
     if (p.type == PRIMITIVE_SPHERE) {
         box.grow(a - glm::vec3(p.a.w));
         box.grow(a + glm::vec3(p.a.w));
+    } else if (p.type == PRIMITIVE_INSTANCE) {
+        box.grow(a);
+        box.grow(glm::vec3(p.edge1.x, p.edge1.y, p.edge1.z));
     } else {
         glm::vec3 e1(p.edge1.x, p.edge1.y, p.edge1.z), e2(p.edge2.x, p.edge2.y, p.edge2.z);
         box.grow(a);

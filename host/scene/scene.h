@@ -106,12 +106,22 @@ bool isDistantLight(const Light& l);
 // A diffuse material black at every point: its albedo, or both colours of its checkerboard.
 bool isBlackDiffuse(const Material& m);
 
+// A mesh that instances place copies of (Instance, kernels/shared/types.h): its triangles in
+// its file's coordinates, kept once however many copies there are.
+struct InstancedMesh {
+    std::string name;
+    std::vector<Primitive> triangles;
+    Bounds bounds; // of the triangles, in the mesh's coordinates
+};
+
 struct Scene {
     std::string path; // the file it came from, for messages
     CameraSpec camera;
     std::vector<std::string> materialNames;
     std::vector<Material> materials;
-    std::vector<Primitive> primitives;
+    std::vector<Primitive> primitives; // of the scene's top level: an instance is one PRIMITIVE_INSTANCE
+    std::vector<InstancedMesh> instancedMeshes;
+    std::vector<Instance> instances; // PRIMITIVE_INSTANCE's attributes index them
     std::vector<Light> lights; // selectCdf/selectProbability filled in by the loader
     std::vector<EmitterTriangle> emitterTriangles; // of the emitting meshes (Light.firstTriangle)
     std::vector<TriangleUv> triangleUvs;           // of textured meshes' triangles (Primitive.attributes)
@@ -129,7 +139,10 @@ struct Scene {
     bool hasLight(int type) const;
     bool hasAreaLight() const; // lights whose direct light needs several shadow samples (area lights, an environment)
     bool hasEmittingShape() const; // a sphere or quad of the scene that emits (Light::isShape)
-    int triangleCount() const;
+    int triangleCount() const; // drawn: an instanced mesh's count once per instance
+    // Triangles held: an instanced mesh's once, however many instances place it.
+    size_t storedTriangleCount() const;
+    bool hasSmoothShading() const; // a triangle, of the scene or of an instanced mesh, has vertex normals
     // True if light leaving any surface can reach another: false only for specular-free
     // scenes whose surfaces all lie in one plane, or that are one sphere lit from outside
     // (nothing there can light anything else).

@@ -85,6 +85,9 @@ private:
 
 // shapes: spheres, quads (emitting ones add their light) and meshes (shape_loader.cpp).
 void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials);
+// One copy of scene.instancedMeshes[mesh] placed by toWorld (instances.cpp); fails at
+// `placement` if it leaves the coordinates' range.
+void placeInstance(Scene& scene, int mesh, const glm::dmat4& toWorld, const Field& placement);
 // lights: point and sphere lights, after the emitting shapes (light_loader.cpp).
 void parseLights(const Field& lights, Scene& scene);
 

@@ -29,7 +29,8 @@ constexpr double kMaxCoordinate = 1e15;
 // scene.primitives. Throws SceneError naming meshField and the mesh file.
 // smoothShading: faces whose three vertices have normals ("vn") shade with them interpolated.
 // flipTextureV: texture coordinates' v read as 1 - v (a file whose v = 0 is an image's top row).
-void loadMesh(Scene& scene, const std::string& file, const std::string& meshField,
+// target: where the triangles go (scene.primitives, or an instanced mesh's own triangles).
+void loadMesh(Scene& scene, std::vector<Primitive>& target, const std::string& file, const std::string& meshField,
               int material, const glm::dmat4& toWorld, bool smoothShading = true, bool flipTextureV = false);
 
 } // namespace ppmcl

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "scene/scene_fields.h"
 #include "scene/transform.h"
@@ -132,9 +134,29 @@ void parseQuad(const Field& s, Scene& scene, Primitive& p) {
     if (s.has("emission")) addShapeLight(s["emission"], scene, p);
 }
 
+// Mesh names: every named mesh's shape, and for those that instances place, their
+// Scene::instancedMeshes index.
+struct MeshNames {
+    std::set<std::string> instanced; // names some "instance" refers to
+    std::map<std::string, std::pair<std::string, int>> defined; // name -> (its shape's field, instanced mesh or -1)
+};
+
 // "scale" then "translate" (the fields meshes had before transforms), then "transform".
-void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
-    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "flip_tex_coords", "emission"});
+// A mesh with a "name" that instances refer to is kept once in its own coordinates and drawn
+// as an instance too, placed by its own fields.
+void parseMesh(const Field& s, Scene& scene, const Primitive& p, MeshNames& names) {
+    s.requireObject({"type", "file", "material", "translate", "scale", "transform", "face_normals", "flip_tex_coords", "emission", "name"});
+    std::string name;
+    if (s.has("name")) {
+        name = s["name"].string();
+        if (name.empty()) s["name"].fail("a non-empty name, which instances give as their \"mesh\"");
+        auto earlier = names.defined.find(name);
+        if (earlier != names.defined.end()) s["name"].fail("a name no other mesh has (" + earlier->second.first + " is named \"" + name + "\" too)");
+    }
+    bool instanced = !name.empty() && names.instanced.count(name) > 0;
+    if (instanced && s.has("emission"))
+        s["emission"].fail("no emission on a mesh that instances place (each copy would be a light of its own); "
+                           "give the copies as meshes of their own");
     if (!s.has("file")) s.failMissing("file", "the path of a mesh file (.obj, .ply, .gltf or .glb)");
     glm::vec3 translate = s.has("translate") ? s["translate"].point() : glm::vec3(0);
     glm::vec3 scale(1);
@@ -167,19 +189,58 @@ void parseMesh(const Field& s, Scene& scene, const Primitive& p) {
         if (!s["flip_tex_coords"].value().is_boolean()) s["flip_tex_coords"].fail("true or false");
         flipTextureV = s["flip_tex_coords"].value().get<bool>();
     }
-    loadMesh(scene, file.string(), s.path(), p.material, placement, !faceNormals, flipTextureV);
+    if (!name.empty()) names.defined[name] = {s.path(), instanced ? int(scene.instancedMeshes.size()) : -1};
+    if (instanced) {
+        InstancedMesh mesh;
+        mesh.name = name;
+        loadMesh(scene, mesh.triangles, file.string(), s.path(), p.material, glm::dmat4(1.0), !faceNormals, flipTextureV);
+        for (const Primitive& triangle : mesh.triangles) mesh.bounds.grow(primitiveBounds(triangle));
+        scene.instancedMeshes.push_back(std::move(mesh));
+        placeInstance(scene, int(scene.instancedMeshes.size()) - 1, placement, s.has("transform") ? s["transform"] : s);
+        return;
+    }
+    loadMesh(scene, scene.primitives, file.string(), s.path(), p.material, placement, !faceNormals, flipTextureV);
     if (s.has("emission")) addMeshLight(s["emission"], scene, first, scene.primitives.size());
+}
+
+// {"type": "instance", "mesh": name, "transform": ...}: another copy of a named mesh, placed
+// by its transform from the mesh file's coordinates (the named shape's own placement does not
+// carry over), with the mesh's material.
+void parseInstance(const Field& s, Scene& scene, const MeshNames& names) {
+    s.requireObject({"type", "mesh", "transform"});
+    if (!s.has("mesh")) s.failMissing("mesh", "the \"name\" of a mesh shape");
+    std::string name = s["mesh"].string();
+    auto found = names.defined.find(name);
+    if (found == names.defined.end()) {
+        std::string known;
+        for (const auto& [meshName, unused] : names.defined) known += (known.empty() ? "" : ", ") + ("\"" + meshName + "\"");
+        s["mesh"].fail("the \"name\" of a mesh shape (" + (known.empty() ? std::string("no mesh has a name") : "named meshes: " + known) + ")");
+    }
+    glm::dmat4 toWorld = s.has("transform") ? parseTransform(s["transform"]) : glm::dmat4(1.0);
+    placeInstance(scene, found->second.second, toWorld, s.has("transform") ? s["transform"] : s);
 }
 
 } // namespace
 
 void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, int>& materials) {
     if (!shapes.value().is_array() || shapes.value().empty()) shapes.fail("a non-empty array of shapes");
+    const char* types = "\"sphere\", \"quad\", \"mesh\" or \"instance\"";
+    // Instances may come before the mesh they place: the names they use are gathered first,
+    // and instances placed once every mesh is loaded.
+    MeshNames names;
+    std::vector<size_t> instances;
+    for (const auto& shape : shapes.value())
+        if (shape.is_object() && shape.value("type", json()) == "instance" && shape.contains("mesh") && shape["mesh"].is_string())
+            names.instanced.insert(shape["mesh"].get<std::string>());
     for (size_t i = 0; i < shapes.value().size(); ++i) {
         Field s = shapes.at(i);
         if (!s.value().is_object()) s.fail("an object");
-        if (!s.has("type")) s.failMissing("type", "\"sphere\", \"quad\" or \"mesh\"");
+        if (!s.has("type")) s.failMissing("type", types);
         std::string type = s["type"].string();
+        if (type == "instance") {
+            instances.push_back(i);
+            continue;
+        }
         Primitive p{};
         // An emitting shape needs no material: a pure emitter reflects nothing.
         if (s.has("material") || !s.has("emission")) {
@@ -197,11 +258,12 @@ void parseShapes(const Field& shapes, Scene& scene, const std::map<std::string, 
             parseQuad(s, scene, p);
             scene.primitives.push_back(p);
         } else if (type == "mesh") {
-            parseMesh(s, scene, p);
+            parseMesh(s, scene, p, names);
         } else {
-            s["type"].fail("\"sphere\", \"quad\" or \"mesh\"");
+            s["type"].fail(types);
         }
     }
+    for (size_t i : instances) parseInstance(shapes.at(i), scene, names);
 }
 
 } // namespace ppmcl::scene_file

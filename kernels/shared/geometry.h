@@ -132,7 +132,7 @@ INLINE float3 decodeOctahedral(uint bits) {
 /* The parameters (u, v) of a point on the plane of a quad or triangle, point = corner +
  * u edge1 + v edge2 (a triangle's barycentric coordinates of vertices 1 and 2), by least
  * squares on the two edges, clamped to [0, 1]: the point's rounding may leave it a little off. */
-INLINE void parallelogramCoordinates(GLOBAL const Primitive* primitive, float3 point, float* u, float* v) {
+INLINE void parallelogramCoordinates(const Primitive* primitive, float3 point, float* u, float* v) {
     float3 edge1 = XYZ(primitive->edge1), edge2 = XYZ(primitive->edge2), d = point - XYZ(primitive->a);
     float d00 = dot(edge1, edge1), d01 = dot(edge1, edge2), d11 = dot(edge2, edge2);
     float d20 = dot(d, edge1), d21 = dot(d, edge2), denominator = d00 * d11 - d01 * d01;
@@ -153,7 +153,7 @@ INLINE void sphereCoordinates(float3 normal, float* u, float* v) {
 /* The shading normal at a point of a primitive: its vertex normals interpolated by the point's
  * barycentric coordinates on a smooth triangle, else the geometric normal; turned to the
  * geometric normal's side, so that inside and outside stay the geometry's. */
-INLINE float3 shadingNormal(GLOBAL const Primitive* primitive, float3 point, float3 geometric) {
+INLINE float3 shadingNormal(const Primitive* primitive, float3 point, float3 geometric) {
     if (!(primitive->attributes & PRIMITIVE_SMOOTH)) return geometric;
     float u, v;
     parallelogramCoordinates(primitive, point, &u, &v);
@@ -179,7 +179,7 @@ typedef struct {
     float u, v;
 } SurfaceHit;
 
-INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
+INLINE SurfaceHit surfaceHit(const Primitive* primitive, float3 origin, float3 direction, float t) {
     SurfaceHit hit;
     float3 point = origin + direction * t;
     float3 anchor = XYZ(primitive->a);
@@ -212,7 +212,7 @@ INLINE SurfaceHit surfaceHit(GLOBAL const Primitive* primitive, float3 origin, f
 
 /* Whether a ray that meets the primitive at t arrives on the side its normal faces, the side
  * an emitting shape emits from: edge1 x edge2 for a quad or triangle, outward for a sphere. */
-INLINE int emitsToward(GLOBAL const Primitive* primitive, float3 origin, float3 direction, float t) {
+INLINE int emitsToward(const Primitive* primitive, float3 origin, float3 direction, float t) {
     if (primitive->type == PRIMITIVE_SPHERE) return dot(direction, origin + direction * t - XYZ(primitive->a)) < 0.0f;
     return dot(direction, cross(XYZ(primitive->edge1), XYZ(primitive->edge2))) < 0.0f;
 }
@@ -229,29 +229,89 @@ INLINE float intersectBox(const GLOBAL float* lo, const GLOBAL float* hi, float3
     return enter <= leave ? enter : NO_HIT;
 }
 
-/* Closest hit along the ray; returns t (NO_HIT if none) and the primitive index.
- * With `anyHit` it stops at the first hit closer than tMax (shadow rays). */
-INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primitives,
+/* Instances are traced where the scene has them (HAS_INSTANCES), and always on the host. */
+#if !defined(__OPENCL_VERSION__) || defined(HAS_INSTANCES)
+#define TRACE_INSTANCES
+#endif
+
+/* An affine map of three rows (Instance): of a point, of a direction, and of a normal by the
+ * inverse's transpose (given the inverse's rows). */
+INLINE float3 transformPoint(GLOBAL const float4* rows, float3 p) {
+    return MAKE_FLOAT3(dot(XYZ(rows[0]), p) + rows[0].w, dot(XYZ(rows[1]), p) + rows[1].w, dot(XYZ(rows[2]), p) + rows[2].w);
+}
+INLINE float3 transformVector(GLOBAL const float4* rows, float3 v) {
+    return MAKE_FLOAT3(dot(XYZ(rows[0]), v), dot(XYZ(rows[1]), v), dot(XYZ(rows[2]), v));
+}
+INLINE float3 transformNormal(GLOBAL const float4* inverseRows, float3 n) {
+    return XYZ(inverseRows[0]) * n.x + XYZ(inverseRows[1]) * n.y + XYZ(inverseRows[2]) * n.z;
+}
+
+/* Closest hit along the ray; returns t (NO_HIT if none), the primitive's index and the
+ * instance it was met in (-1: a primitive of the scene itself). With `anyHit` it stops at
+ * the first hit closer than tMax (shadow rays). A ray meeting an instance is moved into the
+ * mesh's coordinates unnormalised, so that t is the same on both sides. */
+INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primitives, GLOBAL const Instance* instances,
                       float3 origin, float3 direction, float tMin, float tMax, int anyHit,
-                      int* hitPrimitive) {
+                      int* hitPrimitive, int* hitInstance) {
     float3 inverseDirection = MAKE_FLOAT3(1.0f / direction.x, 1.0f / direction.y, 1.0f / direction.z);
     int stack[BVH_STACK_SIZE];
     int stackSize = 0;
     int node = 0;
     float closest = tMax;
     *hitPrimitive = -1;
+    *hitInstance = -1;
     if (intersectBox(nodes[0].lo, nodes[0].hi, origin, inverseDirection, closest) == NO_HIT) return NO_HIT;
+#ifdef TRACE_INSTANCES
+    /* Within an instance's tree: which instance, the world ray to return to, and where the
+     * top level resumes once the instance's tree is done (its leaf, the primitive after the
+     * instance, and the stack depth the instance's walk began at). */
+    int instance = -1, resumeLeaf = 0, resumeAt = -1, instanceStackBase = 0;
+    float3 worldOrigin = origin, worldDirection = direction, worldInverse = inverseDirection;
+#else
+    (void)instances;
+#endif
     for (;;) {
         GLOBAL const BvhNode* current = nodes + node;
         if (current->count >= 0) { /* a leaf; interior nodes hold -1 - their split axis */
-            for (int i = current->next; i < current->next + current->count; ++i) {
+            int i = current->next, entered = 0;
+#ifdef TRACE_INSTANCES
+            if (resumeAt >= 0 && instance < 0) {
+                i = resumeAt;
+                resumeAt = -1;
+            }
+#endif
+            for (; i < current->next + current->count; ++i) {
+#ifdef TRACE_INSTANCES
+                if (primitives[i].type == PRIMITIVE_INSTANCE) {
+                    GLOBAL const Instance* placed = instances + primitives[i].attributes;
+                    float3 objectOrigin = transformPoint(placed->toObject, worldOrigin);
+                    float3 objectDirection = transformVector(placed->toObject, worldDirection);
+                    float3 objectInverse = MAKE_FLOAT3(1.0f / objectDirection.x, 1.0f / objectDirection.y, 1.0f / objectDirection.z);
+                    int root = placed->root;
+                    if (intersectBox(nodes[root].lo, nodes[root].hi, objectOrigin, objectInverse, closest) == NO_HIT) continue;
+                    instance = primitives[i].attributes;
+                    resumeLeaf = node;
+                    resumeAt = i + 1;
+                    instanceStackBase = stackSize;
+                    origin = objectOrigin;
+                    direction = objectDirection;
+                    inverseDirection = objectInverse;
+                    node = root;
+                    entered = 1;
+                    break;
+                }
+#endif
                 float t = intersectPrimitive(primitives + i, origin, direction, tMin, closest);
                 if (t < closest) {
                     closest = t;
                     *hitPrimitive = i;
+#ifdef TRACE_INSTANCES
+                    *hitInstance = instance;
+#endif
                     if (anyHit) return t;
                 }
             }
+            if (entered) continue;
         } else {
             /* Both children's boxes are tested here: the nearer one the ray enters is visited
              * next, the other deferred only if the ray enters it too. Every node reached is
@@ -271,10 +331,40 @@ INLINE float traceRay(GLOBAL const BvhNode* nodes, GLOBAL const Primitive* primi
                 continue;
             }
         }
+#ifdef TRACE_INSTANCES
+        if (instance >= 0 && stackSize == instanceStackBase) {
+            /* The instance's tree is done: back to the world ray, after the instance in its leaf. */
+            origin = worldOrigin;
+            direction = worldDirection;
+            inverseDirection = worldInverse;
+            instance = -1;
+            node = resumeLeaf;
+            continue;
+        }
+#endif
         if (stackSize == 0) break;
         node = stack[--stackSize];
     }
     return *hitPrimitive >= 0 ? closest : NO_HIT;
+}
+
+/* A primitive of an instance's mesh placed in the world, for the code after a hit (surfaceHit,
+ * texture coordinates, emission): a private copy, its corner and edges moved, its vertex
+ * normals turned by the inverse transpose. */
+INLINE Primitive instancePrimitive(GLOBAL const Primitive* object, GLOBAL const Instance* instance) {
+    Primitive world = *object;
+    float3 a = transformPoint(instance->toWorld, XYZ(object->a));
+    float3 edge1 = transformVector(instance->toWorld, XYZ(object->edge1));
+    float3 edge2 = transformVector(instance->toWorld, XYZ(object->edge2));
+    world.a.x = a.x; world.a.y = a.y; world.a.z = a.z;
+    world.edge1.x = edge1.x; world.edge1.y = edge1.y; world.edge1.z = edge1.z;
+    world.edge2.x = edge2.x; world.edge2.y = edge2.y; world.edge2.z = edge2.z;
+    if (object->attributes & PRIMITIVE_SMOOTH) {
+        world.a.w = as_float(encodeOctahedral(normalize(transformNormal(instance->toObject, decodeOctahedral(as_uint(object->a.w))))));
+        world.edge1.w = as_float(encodeOctahedral(normalize(transformNormal(instance->toObject, decodeOctahedral(as_uint(object->edge1.w))))));
+        world.edge2.w = as_float(encodeOctahedral(normalize(transformNormal(instance->toObject, decodeOctahedral(as_uint(object->edge2.w))))));
+    }
+    return world;
 }
 
 /* Squared distance from a point to an axis-aligned box (0 inside). */

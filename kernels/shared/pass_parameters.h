@@ -16,6 +16,7 @@
 #define SCENE_BUFFERS(X)                                                                                  \
     X(Primitive, primitives)                                                                              \
     X(BvhNode, nodes)                                                                                     \
+    X(Instance, instances)                                                                                \
     X(Material, materials)                                                                                \
     X(TriangleUv, triangleUvs)                                                                            \
     X(TextureImage, textureImages)                                                                        \

@@ -61,7 +61,7 @@ INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v, GLOBAL 
 
 /* A mesh triangle's texture coordinates where it has them (replacing the barycentric u, v
  * that surfaceHit left). */
-INLINE void meshTextureCoordinates(GLOBAL const Primitive* primitive, GLOBAL const TriangleUv* uvs, SurfaceHit* hit) {
+INLINE void meshTextureCoordinates(const Primitive* primitive, GLOBAL const TriangleUv* uvs, SurfaceHit* hit) {
     int index = (primitive->attributes >> PRIMITIVE_UV_SHIFT) - 1;
     if (primitive->type != PRIMITIVE_TRIANGLE || index < 0) return;
     GLOBAL const TriangleUv* uv = uvs + index;

@@ -11,6 +11,9 @@
 #define PRIMITIVE_SPHERE 0
 #define PRIMITIVE_QUAD 1
 #define PRIMITIVE_TRIANGLE 2
+/* A placed copy of an instanced mesh, only in the scene tree's top level: a = its world box's
+ * low corner, edge1 = the high one, attributes = the Instance's index, material = the mesh's. */
+#define PRIMITIVE_INSTANCE 3
 
 /* Material types; every pass dispatches on them in kernels/shared/materials.h alone. */
 typedef enum {
@@ -51,6 +54,19 @@ typedef struct {
 
 #define PRIMITIVE_SMOOTH 1
 #define PRIMITIVE_UV_SHIFT 1
+
+/* A placed copy of a mesh that several shapes share: 1,000 copies cost one mesh's triangles
+ * and tree. The scene tree's top level holds one PRIMITIVE_INSTANCE per copy; a ray that
+ * meets one is moved into the mesh's coordinates and walks the mesh's own tree
+ * (traceRay, shared/geometry.h), the hit moved back (instancePrimitive). Affine maps as three
+ * rows: xyz the linear part's row, w the translation. */
+typedef struct {
+    float4 toObject[3];
+    float4 toWorld[3];
+    int root; /* the mesh's tree in the nodes array (set when the scene's tree is built) */
+    int mesh; /* Scene::instancedMeshes */
+    int unused0, unused1;
+} Instance;
 
 /* A mesh triangle's texture coordinates at its vertices 0, 1, 2: (u0, v0, u1, v1), (u2, v2). */
 typedef struct {

@@ -146,6 +146,7 @@ __kernel void structSizes(__global int* sizes) {
     sizes[10] = sizeof(EyePassParameters);
     sizes[11] = sizeof(PhotonPassParameters);
     sizes[12] = sizeof(DirectLightParameters);
+    sizes[13] = sizeof(Instance);
 }
 
 __kernel void structOffsets(__global int* offsets) {
