@@ -82,7 +82,10 @@ add_library(ppmcl_core STATIC
   host/render/renderer.cpp
   host/film/image.cpp
   host/film/metrics.cpp
+  host/film/tev_protocol.cpp
+  host/film/display_server.cpp
   host/util/atomic_file.cpp
+  host/util/tcp_connection.cpp
   ${PPMCL_EMBEDDED})
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
 target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120

@@ -1,16 +1,20 @@
 // `ppmcl render`: renders a scene progressively and writes the images and figures.
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
+#include "film/display_server.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 #include "util/atomic_file.h"
@@ -20,7 +24,7 @@ namespace ppmcl {
 namespace {
 
 struct RenderCommand {
-    std::string scenePath, statsJson, device, snapshotEvery;
+    std::string scenePath, statsJson, device, snapshotEvery, displayServer;
     std::vector<std::string> outputs;
     RenderFlags flags;
     bool quiet = false;
@@ -97,6 +101,10 @@ int RenderCommand::run() const {
         outputFiles.push_back({"--stats-json", statsJson});
     }
     asUsageError("", [&] { checkDistinctFiles(outputFiles, {{"the scene", scenePath}}); });
+    std::optional<DisplayAddress> displayAddress;
+    if (!displayServer.empty() && !(displayAddress = parseDisplayAddress(displayServer)))
+        throw UsageError("--display-server: expected HOST:PORT such as 127.0.0.1:14158 (a port 1 to 65535, an IPv6 address in "
+                         "brackets: [::1]:14158), got \"" + displayServer + "\"");
     RenderSettings settings = scene.render;
     bool terminal = isatty(STDERR_FILENO) && !quiet;
     if (settings.eye == EyeMode::Fixed && (scene.camera.apertureRadius > 0 || scene.camera.filter != FILTER_BOX) && !quiet)
@@ -108,10 +116,9 @@ int RenderCommand::run() const {
     auto lastSnapshot = std::chrono::steady_clock::now();
     // Each target on its own, so one that fails does not stop the others; returns the
     // failures, by target.
-    auto writeAll = [&](const Renderer& renderer) {
-        Image image = renderer.snapshot();
+    auto writeAll = [&](const Image& image, uint64_t photonsEmitted) {
         std::map<std::string, std::string> metadata = {
-            {"ppmcl:photons_emitted", std::to_string(renderer.photonsEmitted())}, {"ppmcl:scene", scenePath}};
+            {"ppmcl:photons_emitted", std::to_string(photonsEmitted)}, {"ppmcl:scene", scenePath}};
         std::map<std::string, std::string> failures;
         for (const std::string& target : targets) {
             try {
@@ -127,12 +134,23 @@ int RenderCommand::run() const {
     std::string lastSnapshotFailure;
     int snapshotFailures = 0;
     auto snapshot = [&](const Renderer& renderer) {
-        for (const auto& [target, failure] : writeAll(renderer)) {
+        for (const auto& [target, failure] : writeAll(renderer.snapshot(), renderer.photonsEmitted())) {
             ++snapshotFailures;
             if (failure == lastSnapshotFailure) continue;
             std::fprintf(stderr, "%sppmcl: snapshot not written, the render goes on: %s\n", terminal ? "\n" : "", failure.c_str());
             lastSnapshotFailure = failure;
         }
+    };
+    // Started before the kernels are built, so the viewer shows the image from the start.
+    std::unique_ptr<DisplayServer> display;
+    if (displayAddress)
+        display = std::make_unique<DisplayServer>(*displayAddress, std::filesystem::path(targets.front()).filename().string(),
+                                                  scene.camera.width, scene.camera.height);
+    auto lastDisplay = std::chrono::steady_clock::now() - std::chrono::hours(1);
+    auto printDisplayNotices = [&] {
+        if (!display) return;
+        for (const std::string& notice : display->takeNotices())
+            std::fprintf(stderr, "%s%s\n", terminal ? "\n" : "", notice.c_str());
     };
 
     int status = withOpenCl([&]() -> int {
@@ -160,6 +178,12 @@ int RenderCommand::run() const {
                 snapshot(renderer);
                 lastSnapshot = std::chrono::steady_clock::now();
             }
+            // About once a second, as pbrt-v4 updates tev; a snapshot only when the viewer can take it.
+            if (display && std::chrono::steady_clock::now() - lastDisplay >= std::chrono::seconds(1) && display->ready()) {
+                display->show(renderer.snapshot());
+                lastDisplay = std::chrono::steady_clock::now();
+            }
+            printDisplayNotices();
             // Progress from the host's own counters: stats() would read the HitPoints back.
             double elapsed = renderer.elapsedSeconds();
             uint64_t emitted = renderer.photonsEmitted();
@@ -172,7 +196,10 @@ int RenderCommand::run() const {
             }
             if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
         }
-        std::map<std::string, std::string> failures = writeAll(renderer);
+        Image finalImage = renderer.snapshot();
+        std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());
+        if (display) display->finish(std::move(finalImage));
+        printDisplayNotices();
         RenderStats stats = renderer.stats();
         double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         if (!quiet)
@@ -214,6 +241,9 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_flag("--quiet", command->quiet, "no progress line");
     sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s")
         ->check(nonEmpty("a duration > 0 such as 30s"));
+    sub->add_option("--display-server", command->displayServer,
+                    "show the progressive image in the tev viewer listening at HOST:PORT (tev's default: 127.0.0.1:14158)")
+        ->check(nonEmpty("HOST:PORT such as 127.0.0.1:14158"));
     sub->callback([command, &run] { run = [command] { return command->run(); }; });
 }
 
