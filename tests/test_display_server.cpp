@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -54,10 +55,11 @@ Image numberedImage(int width, int height) {
 }
 
 // A port where nothing listens: bound, so no one else takes it, but not listening, so a
-// connection to it is refused.
+// connection to it is refused. Or, `listening`, a viewer that hangs: the kernel completes
+// connections into its backlog and buffers what they send, but nothing ever reads it.
 class RefusingPort {
 public:
-    RefusingPort() {
+    explicit RefusingPort(bool listening = false) {
         socket_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
         sockaddr_in address{};
         address.sin_family = AF_INET;
@@ -65,6 +67,7 @@ public:
         socklen_t length = sizeof address;
         bind(socket_, (sockaddr*)&address, sizeof address);
         getsockname(socket_, (sockaddr*)&address, &length);
+        if (listening) listen(socket_, 4);
         port_ = ntohs(address.sin_port);
     }
     ~RefusingPort() { close(socket_); }
@@ -158,6 +161,24 @@ TEST(DisplayServer, ViewerAssemblesTheFinalFrameBitForBit) {
     EXPECT_EQ(shown.updates, 12); // two frames of six tiles
     std::string first_difference;
     EXPECT_EQ(differences(last, shown, &first_difference), 0u) << first_difference;
+}
+
+TEST(DisplayServer, AViewerThatHangsIsLeftAfterTheStallTime) {
+    RefusingPort hung(true);
+    // 48 MiB a frame, far more than the sockets on both sides buffer.
+    Image frame = numberedImage(2048, 2048);
+    auto started = std::chrono::steady_clock::now();
+    std::vector<std::string> notices;
+    {
+        DisplayServer display(*parseDisplayAddress(hung.address()), "hung.exr", 2048, 2048);
+        display.finish(frame);
+        notices = display.takeNotices();
+    }
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    // Well under finish()'s own limit: the stall, not that limit, ended the wait.
+    EXPECT_LT(seconds, DisplayServer::kFinishWaitSeconds / 2);
+    ASSERT_EQ(notices.size(), 1u) << joined(notices);
+    EXPECT_NE(notices[0].find("connection lost: it took no data for 3.0 s"), std::string::npos) << notices[0];
 }
 
 TEST(DisplayServer, AddressSyntax) {
