@@ -198,10 +198,11 @@ int RenderCommand::run() const {
         }
         Image finalImage = renderer.snapshot();
         std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());
-        if (display) display->finish(std::move(finalImage));
-        printDisplayNotices();
         RenderStats stats = renderer.stats();
         double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        // After the figures are taken: a viewer that is slow to take the last frame is not the render's time.
+        if (display) display->finish(std::move(finalImage));
+        printDisplayNotices();
         if (!quiet)
             std::fprintf(stderr, "%sphotons %s in %s (%s/s)\n", terminal ? "\r" : "", formatCount(stats.photonsEmitted).c_str(),
                          formatSeconds(stats.photonPassSeconds).c_str(), formatCount(stats.photonsPerSecond()).c_str());
