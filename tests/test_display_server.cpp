@@ -54,12 +54,12 @@ Image numberedImage(int width, int height) {
     return image;
 }
 
-// A port where nothing listens: bound, so no one else takes it, but not listening, so a
-// connection to it is refused. Or, `listening`, a viewer that hangs: the kernel completes
+// A local port bound, so no one else takes it, but not listening, so a connection to it is
+// refused. Once listen() is called, it is a viewer that hangs: the kernel completes
 // connections into its backlog and buffers what they send, but nothing ever reads it.
-class RefusingPort {
+class LocalPort {
 public:
-    explicit RefusingPort(bool listening = false) {
+    LocalPort() {
         socket_ = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
         sockaddr_in address{};
         address.sin_family = AF_INET;
@@ -67,10 +67,10 @@ public:
         socklen_t length = sizeof address;
         bind(socket_, (sockaddr*)&address, sizeof address);
         getsockname(socket_, (sockaddr*)&address, &length);
-        if (listening) listen(socket_, 4);
         port_ = ntohs(address.sin_port);
     }
-    ~RefusingPort() { close(socket_); }
+    ~LocalPort() { close(socket_); }
+    void listen() { ::listen(socket_, 4); }
     std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
 
 private:
@@ -164,7 +164,8 @@ TEST(DisplayServer, ViewerAssemblesTheFinalFrameBitForBit) {
 }
 
 TEST(DisplayServer, AViewerThatHangsIsLeftAfterTheStallTime) {
-    RefusingPort hung(true);
+    LocalPort hung;
+    hung.listen();
     // 48 MiB a frame, far more than the sockets on both sides buffer.
     Image frame = numberedImage(2048, 2048);
     auto started = std::chrono::steady_clock::now();
@@ -179,6 +180,28 @@ TEST(DisplayServer, AViewerThatHangsIsLeftAfterTheStallTime) {
     EXPECT_LT(seconds, DisplayServer::kFinishWaitSeconds / 2);
     ASSERT_EQ(notices.size(), 1u) << joined(notices);
     EXPECT_NE(notices[0].find("connection lost: it took no data for 3.0 s"), std::string::npos) << notices[0];
+}
+
+TEST(DisplayServer, AViewerStartedLaterIsPickedUp) {
+    LocalPort later;
+    Image frame = numberedImage(8, 8);
+    DisplayServer display(*parseDisplayAddress(later.address()), "later.exr", 8, 8);
+    std::vector<std::string> notices;
+    for (int i = 0; i < 500 && notices.empty(); ++i, usleep(10'000)) notices = display.takeNotices();
+    ASSERT_EQ(notices.size(), 1u);
+    EXPECT_NE(notices[0].find("cannot connect: Connection refused"), std::string::npos) << notices[0];
+    // Refused just now: the next attempt waits for the retry interval.
+    EXPECT_FALSE(display.ready());
+    later.listen();
+    auto refused = std::chrono::steady_clock::now();
+    for (int i = 0; i < 2000 && !display.ready(); ++i) usleep(10'000);
+    ASSERT_TRUE(display.ready());
+    EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - refused).count(), DisplayServer::kRetrySeconds * 0.9);
+    display.show(frame);
+    display.finish(frame);
+    notices = display.takeNotices();
+    ASSERT_EQ(notices.size(), 1u) << joined(notices);
+    EXPECT_NE(notices[0].find(": connected"), std::string::npos) << notices[0];
 }
 
 TEST(DisplayServer, AddressSyntax) {
@@ -243,7 +266,7 @@ TEST(DisplayServerCli, ViewerThatQuitsMidRenderCostsOneLine) {
 }
 
 TEST(DisplayServerCli, NoViewerCostsOneLine) {
-    RefusingPort nobody;
+    LocalPort nobody;
     fs::path out = outputPath("unseen.exr");
     CliResult r = runPpmcl("render " + colouredScene() + " --quiet -o " + out.string() + " --display-server " + nobody.address());
     ASSERT_EQ(r.exitCode, 0) << r.output;
