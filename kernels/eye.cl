@@ -11,6 +11,7 @@
 #include "shared/materials.h"
 #include "shared/optics.h"
 #include "shared/textures.h"
+#include "pixel_sample.h"
 #include "scene_view.h"
 
 typedef struct {
@@ -100,11 +101,9 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
     int stackSize = 1;
 #ifdef EYE_STOCHASTIC
     /* The point in the pixel's filter and on the lens: Halton over the iterations, rotated per pixel. */
-    Rng pixelRng = rngCreate(seed ^ 0xE7E9A55UL, (ulong)pixel);
-    float rasterX = x + 0.5f + filterOffset(camera->filter, rotatedHalton(iteration, 2, rngNextFloat(&pixelRng)));
-    float rasterY = y + 0.5f + filterOffset(camera->filter, rotatedHalton(iteration, 3, rngNextFloat(&pixelRng)));
-    float lensU = rotatedHalton(iteration, 5, rngNextFloat(&pixelRng));
-    float lensV = rotatedHalton(iteration, 7, rngNextFloat(&pixelRng));
+    Rng pixelRng = pixelRotations(seed, pixel);
+    float rasterX, rasterY, lensU, lensV;
+    pixelSample(camera, pixel, iteration, &pixelRng, &rasterX, &rasterY, &lensU, &lensV);
     PathSampler sampler;
     sampler.rng = rngCreate(seed ^ 0xE7E9A55UL, ((ulong)(iteration + 1) << 32) + pixel);
     sampler.stratified[0] = rotatedHalton(iteration, 11, rngNextFloat(&pixelRng));

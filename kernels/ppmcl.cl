@@ -4,3 +4,4 @@
 #include "photon.cl"
 #include "direct.cl"
 #include "batch.cl"
+#include "auxiliary.cl"

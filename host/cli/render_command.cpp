@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +27,7 @@ namespace {
 struct RenderCommand {
     std::string scenePath, statsJson, device, snapshotEvery, displayServer;
     std::vector<std::string> outputs;
+    std::string aov;
     RenderFlags flags;
     bool quiet = false;
 
@@ -77,6 +79,22 @@ void printFigures(const RenderStats& stats, double total) {
     std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
 }
 
+// --aov albedo,normal,depth: AUXILIARY_* bits.
+unsigned parseAuxiliaryImages(const std::string& text) {
+    unsigned bits = 0;
+    size_t start = 0;
+    for (;;) {
+        size_t comma = text.find(',', start);
+        std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (item == "albedo") bits |= AUXILIARY_ALBEDO;
+        else if (item == "normal") bits |= AUXILIARY_NORMAL;
+        else if (item == "depth") bits |= AUXILIARY_DEPTH;
+        else throw UsageError("--aov: expected albedo, normal or depth, or a comma-separated list of them, got \"" + item + "\"");
+        if (comma == std::string::npos) return bits;
+        start = comma + 1;
+    }
+}
+
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
     Scene scene = loadScene(scenePath, flags.sceneOptions());
@@ -93,6 +111,11 @@ int RenderCommand::run() const {
     for (const std::string& target : targets) {
         asUsageError("-o", [&] { checkOutputPath(target); });
         outputFiles.push_back({"-o", target});
+    }
+    if (!aov.empty()) {
+        scene.render.auxiliaryImages = parseAuxiliaryImages(aov);
+        if (std::none_of(targets.begin(), targets.end(), [](const std::string& t) { return std::filesystem::path(t).extension() == ".exr"; }))
+            throw UsageError("--aov: the layers go into EXR files; give an output ending in .exr (-o out.exr)");
     }
     if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
         throw UsageError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
@@ -240,6 +263,10 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     addDeviceOption(sub, command->device);
     sub->add_option("--stats-json", command->statsJson, "write the figures as JSON")->check(nonEmpty("a file path"));
     sub->add_flag("--quiet", command->quiet, "no progress line");
+    sub->add_option("--aov", command->aov,
+                    "add layers to EXR outputs for denoisers: albedo, normal, depth (comma-separated), at the first "
+                    "surface that is not a mirror or glass")
+        ->check(nonEmpty("albedo, normal or depth, or a comma-separated list of them"));
     sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s")
         ->check(nonEmpty("a duration > 0 such as 30s"));
     sub->add_option("--display-server", command->displayServer,

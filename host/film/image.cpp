@@ -40,12 +40,27 @@ void writeImage(const Image& image, const std::string& path, const std::map<std:
     auto output = OIIO::ImageOutput::create(exr ? "openexr" : "png");
     if (!output || !output->supports("ioproxy"))
         throw OutputError(path + ": this OpenImageIO cannot encode " + (exr ? "EXR" : "PNG") + " in memory");
-    OIIO::ImageSpec spec(image.width, image.height, 3, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    // The layers' channels follow R, G, B, interleaved per pixel as OIIO writes them.
+    std::vector<std::string> channels = {"R", "G", "B"};
+    if (exr)
+        for (const ImageLayer& layer : image.layers)
+            for (const std::string& c : layer.channels) channels.push_back(layer.name + "." + c);
+    OIIO::ImageSpec spec(image.width, image.height, int(channels.size()), exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    spec.channelnames = channels;
     for (const auto& [key, value] : metadata) spec.attribute(key, value);
     bool ok = output->set_ioproxy(&memory) && output->open(path, spec);
     if (ok) {
         if (exr) {
-            ok = output->write_image(OIIO::TypeDesc::FLOAT, image.rgb.data());
+            size_t pixels = size_t(image.width) * image.height, stride = channels.size();
+            std::vector<float> interleaved(pixels * stride);
+            for (size_t i = 0; i < pixels; ++i) {
+                size_t c = 0;
+                for (int k = 0; k < 3; ++k) interleaved[i * stride + c++] = image.rgb[i * 3 + k];
+                for (const ImageLayer& layer : image.layers)
+                    for (size_t k = 0; k < layer.channels.size(); ++k)
+                        interleaved[i * stride + c++] = layer.values[i * layer.channels.size() + k];
+            }
+            ok = output->write_image(OIIO::TypeDesc::FLOAT, interleaved.data());
         } else {
             std::vector<unsigned char> bytes(image.rgb.size());
             for (size_t i = 0; i < bytes.size(); ++i)

@@ -6,9 +6,18 @@
 
 namespace ppmcl {
 
+// A named layer of an image (an AOV): its channels interleaved per pixel, in an EXR as
+// NAME.CHANNEL beside R, G, B.
+struct ImageLayer {
+    std::string name;
+    std::vector<std::string> channels;
+    std::vector<float> values;
+};
+
 struct Image {
     int width = 0, height = 0;
     std::vector<float> rgb; // row 0 at the top
+    std::vector<ImageLayer> layers; // written to EXR files only
     Image() = default;
     Image(int w, int h) : width(w), height(h), rgb(size_t(w) * h * 3, 0.0f) {}
     float* pixel(int x, int y) { return &rgb[(size_t(y) * width + x) * 3]; }
@@ -16,6 +25,7 @@ struct Image {
 };
 
 // Replaces `path` whole or not at all (util/atomic_file.h); throws OutputError naming the file.
+// An EXR gets the layers too; a PNG the colour only.
 void writeImage(const Image& image, const std::string& path,
                 const std::map<std::string, std::string>& metadata = {});
 Image readImage(const std::string& path);

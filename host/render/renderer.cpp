@@ -73,6 +73,7 @@ void Renderer::begin() {
     refitLeavesKernel_ = makeKernel("refitLeaves");
     refitLevelKernel_ = makeKernel("refitLevel");
     directKernel_ = makeKernel("directLight");
+    if (settings_.auxiliaryImages) auxiliaryKernel_ = makeKernel("auxiliaryPass");
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
@@ -101,6 +102,10 @@ void Renderer::begin() {
     try {
         emission_ = upload("the emission image", std::vector<float4>(pixels, float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
         eyeCounter_ = opencl_.createBuffer("the HitPoint counter", sizeof(cl_uint), CL_MEM_READ_WRITE);
+        if (settings_.auxiliaryImages) {
+            albedoSum_ = upload("the albedo image", std::vector<float4>(pixels, float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
+            normalDepthSum_ = upload("the normal and depth image", std::vector<float4>(pixels, float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
+        }
         if (stochastic()) {
             // Statistics per pixel, kept from iteration to iteration; R0 = 0 until the pixel's
             // first HitPoint sets it (auto), else the given R0 from the start.
@@ -117,6 +122,8 @@ void Renderer::begin() {
         } else {
             fixedEyePass();
             uploadHitPoints();
+            // The fixed pass looks through pixel centres; its AOVs are anti-aliased all the same.
+            traceAuxiliary(kFixedAuxiliaryIterations);
             if (settings_.direct == DirectLight::Rays)
                 sampleDirectLight(scene_.hasAreaLight() ? settings_.directSamplesPerBatch : 1);
         }
@@ -196,6 +203,7 @@ void Renderer::stochasticEyePass() {
     queue.finish();
     stats_.treeSeconds += secondsSince(start);
     statesStale_ = true; // the kernel set the R0 of pixels seen for the first time
+    traceAuxiliary(1);
     stats_.eyePasses += 1;
     start = Clock::now();
     // One shadow sample per light per iteration: the iterations themselves average them.
@@ -353,9 +361,48 @@ std::string Renderer::hostMemoryShortage(const char* stage) const {
            std::to_string(scene_.camera.height) + " pixels" + hitPoints + "; lower the resolution or raise the memory limit (ulimit -v)";
 }
 
+void Renderer::traceAuxiliary(int iterations) {
+    if (!settings_.auxiliaryImages) return;
+    for (int k = 0; k < iterations; ++k) {
+        AuxiliaryParameters parameters{};
+        parameters.seed = settings_.seed;
+        parameters.iteration = cl_uint(auxiliaryIterations_);
+        parameters.maxDepth = settings_.maxDepth;
+        parameters.lightCount = cl_int(scene_.lights.size());
+        setKernelArguments(auxiliaryKernel_.kernel, sceneBuffers_, camera_, albedoSum_, normalDepthSum_, parameters);
+        enqueueKernel(opencl_.queue(), auxiliaryKernel_, size_t(scene_.camera.width) * scene_.camera.height);
+        ++auxiliaryIterations_;
+    }
+}
+
+void Renderer::addAuxiliaryLayers(Image& image) const {
+    if (!settings_.auxiliaryImages || auxiliaryIterations_ == 0) return;
+    size_t pixels = size_t(image.width) * image.height;
+    std::vector<float4> albedo(pixels), normalDepth(pixels);
+    opencl_.queue().enqueueReadBuffer(albedoSum_, CL_TRUE, 0, pixels * sizeof(float4), albedo.data());
+    opencl_.queue().enqueueReadBuffer(normalDepthSum_, CL_TRUE, 0, pixels * sizeof(float4), normalDepth.data());
+    float scale = 1.0f / float(auxiliaryIterations_);
+    auto layer = [&](const char* name, std::vector<std::string> channels, auto value) {
+        ImageLayer l{name, channels, std::vector<float>(pixels * channels.size())};
+        for (size_t i = 0; i < pixels; ++i)
+            for (size_t c = 0; c < channels.size(); ++c) l.values[i * channels.size() + c] = value(i, c) * scale;
+        image.layers.push_back(std::move(l));
+    };
+    auto component = [](const float4& v, size_t c) { return c == 0 ? v.x : c == 1 ? v.y : c == 2 ? v.z : v.w; };
+    if (settings_.auxiliaryImages & AUXILIARY_ALBEDO)
+        layer("albedo", {"R", "G", "B"}, [&](size_t i, size_t c) { return component(albedo[i], c); });
+    // The mean of unit normals, as denoisers take them (shorter where a pixel sees several).
+    if (settings_.auxiliaryImages & AUXILIARY_NORMAL)
+        layer("normal", {"X", "Y", "Z"}, [&](size_t i, size_t c) { return component(normalDepth[i], c); });
+    if (settings_.auxiliaryImages & AUXILIARY_DEPTH)
+        layer("depth", {"Z"}, [&](size_t i, size_t) { return normalDepth[i].w; });
+}
+
 Image Renderer::snapshot() const {
     try {
-        return estimate();
+        Image image = estimate();
+        addAuxiliaryLayers(image);
+        return image;
     } catch (const std::bad_alloc&) {
         throw OpenClError(hostMemoryShortage("the image"));
     }

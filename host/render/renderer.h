@@ -43,6 +43,10 @@ struct RenderStats {
 
 // What a work-group size larger than a kernel can safely run means: the user asked for it
 // (refused, UnsupportedSettingError), or it is a default or a tuned value (clamped, with a note).
+// Auxiliary (AOV) paths per pixel that a fixed eye pass takes at the start (a stochastic one
+// takes one per iteration).
+constexpr int kFixedAuxiliaryIterations = 16;
+
 enum class WorkGroupRequest { Required, Preferred };
 
 class Renderer {
@@ -88,6 +92,8 @@ private:
     int pixelOf(size_t state) const; // the pixel that statistics `state` belong to
     void refitTree();
     void sampleDirectLight(int samples);
+    void traceAuxiliary(int iterations); // auxiliary paths per pixel (settings_.auxiliaryImages)
+    void addAuxiliaryLayers(Image& image) const;
     void refreshStates() const; // states_ from the device, if a batch ran since the last read
     bool deviceDrains() const;  // per-photon rule: totals kept on the device
     template <typename T>
@@ -99,7 +105,7 @@ private:
     RenderPlan plan_;
     cl::Program program_;
     WorkGroupRequest workGroupRequest_;
-    SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_;
+    SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_, auxiliaryKernel_;
 
     Bvh bvh_;
     HitPointTree tree_;
@@ -121,6 +127,8 @@ private:
     // lights seen by eye paths (summed over the stochastic eye passes).
     cl::Buffer hitPointBuffer_, stateBuffer_, kdNodes_, kdMaxRadius2_, radius2Table_, directSum_, deviceTotals_;
     cl::Buffer emission_, eyeOutput_, eyeCounter_;
+    cl::Buffer albedoSum_, normalDepthSum_; // the auxiliary pass's per-pixel sums
+    int auxiliaryIterations_ = 0;
 
     uint64_t photonsEmitted_ = 0;
     RenderStats stats_;

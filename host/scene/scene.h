@@ -40,6 +40,11 @@ struct Skips {
     static Skips none() { return Skips{false, false, false, false, false, false, false}; }
 };
 
+// Auxiliary images (AOVs) for denoisers, at the first surface an eye path would leave a HitPoint
+// on (kernels/auxiliary.cl): the path weight times its reflectance, its shading normal, the
+// path length to it.
+constexpr unsigned AUXILIARY_ALBEDO = 1, AUXILIARY_NORMAL = 2, AUXILIARY_DEPTH = 4;
+
 struct RenderSettings {
     uint64_t photons = 10'000'000;
     double alpha = 0.5;
@@ -57,6 +62,7 @@ struct RenderSettings {
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
+    unsigned auxiliaryImages = 0;  // AUXILIARY_* bits: the AOVs snapshots carry as layers (render --aov)
     double causticBoost = 4;       // photon density toward mirrors and glass over elsewhere (caustic guiding)
     Skips skips;
 };

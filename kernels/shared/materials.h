@@ -322,6 +322,23 @@ INLINE float hitPointCoatReflectance(GLOBAL const Material* m, float3 wo, float3
     return 0.0f;
 }
 
+/* The colour a denoiser's albedo image takes where an eye path ends on this material: the
+ * diffuse albedo (plastic's base), a conductor's reflectance; 1 for mirrors and glass, which
+ * eye paths pass through. */
+INLINE float3 materialReflectance(GLOBAL const Material* m, float3 albedo) {
+    switch ((MaterialType)m->type) {
+    case MATERIAL_DIFFUSE:
+    case MATERIAL_PLASTIC:
+        return albedo;
+    case MATERIAL_CONDUCTOR:
+        return XYZ(m->color);
+    case MATERIAL_MIRROR:
+    case MATERIAL_DIELECTRIC:
+        return MAKE_FLOAT3(1.0f, 1.0f, 1.0f);
+    }
+    return MAKE_FLOAT3(1.0f, 1.0f, 1.0f);
+}
+
 /* Whether its scattering is Lambertian (photons may then be bounced by a guided strategy
  * in place of sampleMaterial's cosine lobe: kernels/bounce_guiding.h). */
 INLINE int materialIsLambertian(GLOBAL const Material* m) { return m->type == MATERIAL_DIFFUSE; }

@@ -55,4 +55,12 @@ typedef struct {
     uint unused0, unused1;
 } DirectLightParameters;
 
+typedef struct {
+    ulong seed;
+    uint iteration; /* which of the pixel's filter and lens points (pixelSample) */
+    int maxDepth;
+    int lightCount;
+    uint unused0, unused1, unused2;
+} AuxiliaryParameters;
+
 #endif
