@@ -93,7 +93,7 @@ target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRAR
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp
                host/cli/bench_command.cpp host/cli/tune_command.cpp host/cli/convert_command.cpp host/cli/render_flags.cpp
-               host/cli/gnuplot.cpp)
+               host/cli/gnuplot.cpp host/cli/farm_part.cpp host/cli/merge_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
 if(PPMCL_FUZZ)

@@ -51,5 +51,6 @@ void addCompareCommand(CLI::App& app, std::function<int()>& run);
 void addBenchCommand(CLI::App& app, std::function<int()>& run);
 void addTuneCommand(CLI::App& app, std::function<int()>& run);
 void addConvertCommand(CLI::App& app, std::function<int()>& run);
+void addMergeCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace ppmcl

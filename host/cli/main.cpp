@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     ppmcl::addBenchCommand(app, run);
     ppmcl::addTuneCommand(app, run);
     ppmcl::addConvertCommand(app, run);
+    ppmcl::addMergeCommand(app, run);
     // CLI11 reads "--no-skip=" as the bare flag (all): an empty value must be refused instead.
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--no-skip=") {

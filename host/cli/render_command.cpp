@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli/commands.h"
+#include "cli/farm_part.h"
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
@@ -20,7 +22,7 @@ namespace ppmcl {
 namespace {
 
 struct RenderCommand {
-    std::string scenePath, statsJson, device, snapshotEvery;
+    std::string scenePath, statsJson, device, snapshotEvery, part;
     std::vector<std::string> outputs;
     RenderFlags flags;
     bool quiet = false;
@@ -53,7 +55,7 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
             {"eye_direct_seconds", stats.directSeconds},
             {"settings",
              {{"alpha", s.alpha}, {"initial_radius", describeInitialRadius(s)}, {"eye", toString(s.eye)}, {"batch", s.batch}, {"seed", s.seed},
-              {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
+              {"first_photon", s.firstPhoton}, {"first_sample", s.firstSample}, {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
               {"direct", toString(s.direct)}}}};
 }
 
@@ -75,11 +77,23 @@ void printFigures(const RenderStats& stats, double total) {
 
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
+    std::optional<FarmPart> farmPart;
+    if (!part.empty()) farmPart = parseFarmPart(part);
     Scene scene = loadScene(scenePath, flags.sceneOptions());
     std::vector<std::string> targets = outputs;
     flags.apply(scene.render);
     // `--time` alone renders for that long: the scene file's photon count would stop it first.
     if (flags.has("time") && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
+    // What merge needs to match the shares and to weigh them: set before the part takes its share.
+    std::map<std::string, std::string> partMetadata;
+    if (farmPart) {
+        partMetadata = {{part_keys::kPart, formatPartList({farmPart->index}, farmPart->count)},
+                        {part_keys::kPhotonsTotal, std::to_string(scene.render.photons)},
+                        {part_keys::kSceneHash, sceneFileHash(scenePath)},
+                        {part_keys::kSeed, std::to_string(scene.render.seed)},
+                        {part_keys::kEstimator, estimatorSettingsText(scene.render)}};
+        applyFarmPart(*farmPart, scene.render);
+    }
     if (targets.empty()) {
         std::string stem = std::filesystem::path(scenePath).stem().string();
         targets = {stem + ".exr", stem + ".png"};
@@ -110,8 +124,9 @@ int RenderCommand::run() const {
     // failures, by target.
     auto writeAll = [&](const Renderer& renderer) {
         Image image = renderer.snapshot();
-        std::map<std::string, std::string> metadata = {
-            {"ppmcl:photons_emitted", std::to_string(renderer.photonsEmitted())}, {"ppmcl:scene", scenePath}};
+        std::map<std::string, std::string> metadata = partMetadata;
+        metadata["ppmcl:photons_emitted"] = std::to_string(renderer.photonsEmitted());
+        metadata["ppmcl:scene"] = scenePath;
         std::map<std::string, std::string> failures;
         for (const std::string& target : targets) {
             try {
@@ -212,6 +227,10 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     addDeviceOption(sub, command->device);
     sub->add_option("--stats-json", command->statsJson, "write the figures as JSON")->check(nonEmpty("a file path"));
     sub->add_flag("--quiet", command->quiet, "no progress line");
+    sub->add_option("--part", command->part,
+                    "render farms: this machine's share i/K of the render (--photons is the total over all K); "
+                    "combine the shares' EXR files with `ppmcl merge`")
+        ->check(nonEmpty("i/K, part i of K"));
     sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s")
         ->check(nonEmpty("a duration > 0 such as 30s"));
     sub->callback([command, &run] { run = [command] { return command->run(); }; });

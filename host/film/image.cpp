@@ -58,13 +58,19 @@ void writeImage(const Image& image, const std::string& path, const std::map<std:
     writeFileAtomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 
-Image readImage(const std::string& path) {
+Image readImage(const std::string& path, std::map<std::string, std::string>* attributes) {
     // Colour as stored: OpenImageIO would otherwise multiply a PNG's colour by its alpha.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     auto input = OIIO::ImageInput::open(path, &config);
     if (!input) throw std::runtime_error(path + ": cannot read the image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = input->spec();
+    if (attributes) {
+        attributes->clear();
+        for (const OIIO::ParamValue& attribute : spec.extra_attribs)
+            if (attribute.type() == OIIO::TypeDesc::STRING && attribute.name().string().rfind("ppmcl:", 0) == 0)
+                (*attributes)[attribute.name().string()] = attribute.get_string();
+    }
     Image image(spec.width, spec.height);
     std::vector<float> all(size_t(spec.width) * spec.height * spec.nchannels);
     if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))

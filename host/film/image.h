@@ -18,7 +18,9 @@ struct Image {
 // Replaces `path` whole or not at all (util/atomic_file.h); throws OutputError naming the file.
 void writeImage(const Image& image, const std::string& path,
                 const std::map<std::string, std::string>& metadata = {});
-Image readImage(const std::string& path);
+// `attributes`, if given, receives the file's string attributes named "ppmcl:..." (what
+// writeImage's metadata put in an EXR).
+Image readImage(const std::string& path, std::map<std::string, std::string>* attributes = nullptr);
 
 // Throws if `path` does not end in .exr or .png or could not be written (checkOutputFile):
 // checked before a render starts, not after.

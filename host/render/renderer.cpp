@@ -176,7 +176,7 @@ void Renderer::stochasticEyePass() {
     size_t pixels = eyeSlots_.size();
     auto start = Clock::now();
     setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, eyeOutput_, eyeCounter_, emission_, stateBuffer_,
-                       eyePassParameters(cl_uint(stats_.eyePasses), cl_uint(pixels),
+                       eyePassParameters(cl_uint(settings_.firstSample + stats_.eyePasses), cl_uint(pixels),
                                          settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints)));
     enqueueKernel(queue, eyeKernel_, pixels);
     queue.enqueueReadBuffer(eyeOutput_, CL_TRUE, 0, pixels * sizeof(HitPoint), eyeSlots_.data());
@@ -260,7 +260,7 @@ void Renderer::sampleDirectLight(int samples) {
         if (!hitPoints_.empty()) {
             DirectLightParameters parameters{};
             parameters.seed = settings_.seed;
-            parameters.sampleIndex = cl_ulong(directSamples_);
+            parameters.sampleIndex = cl_ulong(settings_.firstSample + directSamples_);
             parameters.hitPointCount = cl_uint(hitPoints_.size());
             parameters.lightCount = cl_int(scene_.lights.size());
             setKernelArguments(directKernel_.kernel, sceneBuffers_, hitPointBuffer_, directSum_, parameters);
@@ -310,7 +310,7 @@ uint64_t Renderer::step(uint64_t photons) {
         PhotonPassParameters parameters{};
         parameters.schedule = schedule_.tail();
         parameters.seed = settings_.seed;
-        parameters.firstPhoton = photonsEmitted_;
+        parameters.firstPhoton = settings_.firstPhoton + photonsEmitted_;
         parameters.photonCount = cl_uint(photons);
         parameters.maxDepth = settings_.maxDepth;
         parameters.lightCount = cl_int(scene_.lights.size());

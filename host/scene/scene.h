@@ -49,6 +49,11 @@ struct RenderSettings {
     int maxDepth = 10;
     uint64_t batch = 0;            // photons per batch (an SPPM iteration's); 0: auto, see resolvedBatch
     uint64_t seed = 1;
+    // Where this render starts in the seed's random streams: 0 for a whole render. A farm's
+    // share (`render --part`, host/cli/farm_part.h) starts further on, so that no two shares
+    // trace the same photon (photon index -> stream) or the same eye pass or shadow sample.
+    uint64_t firstPhoton = 0;
+    uint32_t firstSample = 0; // the first eye pass's (SPPM iteration's) and shadow sample's number
     UpdateRule update = UpdateRule::PerPhoton;
     CountingRule counting = CountingRule::Unit;
     DirectLight direct = DirectLight::Rays; // measured: far less error per second (docs/benchmarks.md)
