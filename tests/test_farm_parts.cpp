@@ -70,6 +70,11 @@ Rendered render(const std::string& scene, const fs::path& output, const std::str
     return read(output);
 }
 
+// On several threads the order in which photons win their compare-exchanges, and so the
+// float sums, differs from run to run; one PoCL thread runs the work-groups in one order, so
+// that a difference between two images is theirs, not the threads'.
+constexpr const char* kOneThread = "POCL_MAX_PTHREAD_COUNT=1";
+
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 size_t differingValues(const Image& a, const Image& b) {
@@ -122,11 +127,8 @@ TEST(FarmParts, PhotonRangesCoverTheTotalOnceAndSampleNumbersStayApart) {
 TEST(FarmParts, PartOneOfOneIsThePlainRenderBitForBit) {
     fs::path work = freshDirectory("farm-one");
     std::string scene = writeScene(work, "glass.json", glassScene());
-    // On several threads the order in which photons win their compare-exchanges, and so the
-    // float sums, differs from run to run; one PoCL thread runs the work-groups in one order.
-    const char* oneThread = "POCL_MAX_PTHREAD_COUNT=1";
-    Rendered plain = render(scene, work / "plain.exr", "", oneThread);
-    Rendered whole = render(scene, work / "whole.exr", "--part 1/1", oneThread);
+    Rendered plain = render(scene, work / "plain.exr", "", kOneThread);
+    Rendered whole = render(scene, work / "whole.exr", "--part 1/1", kOneThread);
     ASSERT_EQ(whole.image.rgb.size(), plain.image.rgb.size());
     EXPECT_EQ(differingValues(whole.image, plain.image), 0u);
     EXPECT_EQ(whole.photons(), 30000u);
@@ -138,10 +140,12 @@ TEST(FarmParts, PartOneOfOneIsThePlainRenderBitForBit) {
 TEST(FarmParts, PartsTraceTheirOwnPhotons) {
     fs::path work = freshDirectory("farm-photons");
     std::string scene = writeScene(work, "glass.json", glassScene());
-    Rendered first = render(scene, work / "p1.exr", "--eye fixed --part 1/2");
-    Rendered second = render(scene, work / "p2.exr", "--eye fixed --part 2/2");
+    Rendered first = render(scene, work / "p1.exr", "--eye fixed --part 1/2", kOneThread);
+    Rendered second = render(scene, work / "p2.exr", "--eye fixed --part 2/2", kOneThread);
+    Rendered again = render(scene, work / "p1-again.exr", "--eye fixed --part 1/2", kOneThread);
     EXPECT_EQ(first.photons(), 15000u);
     EXPECT_EQ(second.photons(), 15000u);
+    EXPECT_EQ(differingValues(first.image, again.image), 0u);
     EXPECT_GT(differingValues(first.image, second.image), first.image.rgb.size() / 100);
     // 10 photons in 3 parts: 4, 3, 3.
     EXPECT_EQ(render(scene, work / "q1.exr", "--photons 10 --part 1/3").photons(), 4u);
@@ -153,10 +157,10 @@ TEST(FarmParts, PartsTraceTheirOwnPhotons) {
 TEST(FarmParts, PartsTraceTheirOwnEyePasses) {
     fs::path work = freshDirectory("farm-eye");
     std::string scene = writeScene(work, "ball.json", loneBallScene());
-    Rendered first = render(scene, work / "p1.exr", "--part 1/2");
-    Rendered second = render(scene, work / "p2.exr", "--part 2/2");
-    Rendered again = render(scene, work / "p1-again.exr", "--part 1/2");
-    EXPECT_EQ(differingValues(first.image, again.image), 0u); // a part is reproducible
+    Rendered first = render(scene, work / "p1.exr", "--part 1/2", kOneThread);
+    Rendered second = render(scene, work / "p2.exr", "--part 2/2", kOneThread);
+    Rendered again = render(scene, work / "p1-again.exr", "--part 1/2", kOneThread);
+    EXPECT_EQ(differingValues(first.image, again.image), 0u);
     EXPECT_GT(differingValues(first.image, second.image), 20u);
 }
 
