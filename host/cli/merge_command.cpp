@@ -7,8 +7,9 @@
 // L = sum u_i / (pi sum n_i) = sum (n_i / N) L_i, N = sum n_i. That is exact for the u_i the
 // shares have, but they are not the u a joint render would have: each share shrank its radii
 // by its own photons only, so its R(k) is that of a render of n_i photons. The merge has the
-// variance of N photons and the bias (the radius's blur) of N / K; README.md, "Render
-// farms", has what that costs, measured. Light that needs no photon (emission seen by eye
+// bias (the radius's blur) of a render of N / K photons and the variance of N photons
+// gathered with those larger radii (so less than one render of N has); docs/render-farms.md
+// has what that costs, measured. Light that needs no photon (emission seen by eye
 // paths, direct light by shadow rays) is averaged over each share's eye passes or shadow
 // samples; weighing it by photons is its own weight as far as the shares ran as many of those
 // per photon, which they do with one batch (up to the first batches' ramp).
