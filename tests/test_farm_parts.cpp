@@ -179,7 +179,7 @@ TEST(FarmParts, MergeIsThePhotonWeightedMeanOfTheParts) {
     expectPhotonWeightedMean(m12.image, {&p1, &p2});
     EXPECT_EQ(m12.photons(), p1.photons() + p2.photons());
     EXPECT_EQ(m12.attributes.at(part_keys::kPart), "1,2/3");
-    EXPECT_TRUE(contains(r.output, "1 of the 3 parts are missing")) << r.output;
+    EXPECT_TRUE(contains(r.output, "note: part 3/3 is missing")) << r.output;
 
     // A merge of two parts weighs 2 against the third part's 1.
     r = runPpmcl("merge " + (work / "m12.exr").string() + " " + (work / "p3.exr").string() + " -o " +
@@ -247,7 +247,7 @@ TEST(FarmParts, MergeRefusesWhatIsNotPartsOfOneRenderAndWritesNothing) {
              {p1 + " " + brighterPart, brighterPart, "rendered from the scene " + brighterScene},
              {p1 + " " + ofThree, ofThree, "is of 2 parts"},
              {p1 + " " + seed2, seed2, "seed 2, but"},
-             {p1 + " " + alpha, alpha, "rendered with alpha 0.69999999999999996"},
+             {p1 + " " + alpha, alpha, "rendered with alpha 0.7, but " + p1 + " with alpha 0.5: expected the parts of one render"},
              {p1 + " " + p1, p1, "part 1/2 again: " + p1 + " holds it too"},
              {p2 + " " + p1 + " " + p2, p2, "part 2/2 again"},
          }) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 
@@ -22,6 +23,16 @@ bool parseWholeNumber(const std::string& text, uint32_t limit, uint32_t& value) 
     if (v > limit) return false;
     value = uint32_t(v);
     return true;
+}
+
+// The shortest text that reads back as `value`: "0.7", not 0.69999999999999996.
+std::string exactNumber(double value) {
+    char text[32];
+    for (int digits = 1; digits <= 17; ++digits) {
+        std::snprintf(text, sizeof text, "%.*g", digits, value);
+        if (std::strtod(text, nullptr) == value) break;
+    }
+    return text;
 }
 
 } // namespace
@@ -51,11 +62,11 @@ void applyFarmPart(const FarmPart& part, RenderSettings& settings) {
 }
 
 std::string estimatorSettingsText(const RenderSettings& s) {
-    char text[256];
-    std::snprintf(text, sizeof text, "alpha %.17g, radius %s, eye %s, max_depth %d, update %s, counting %s, direct %s, caustic_boost %.17g",
-                  s.alpha, describeInitialRadius(s).c_str(), toString(s.eye), s.maxDepth, toString(s.update),
-                  toString(s.counting), toString(s.direct), s.causticBoost);
-    return text;
+    std::string radius = s.initialRadius > 0 ? exactNumber(s.initialRadius)
+                                             : "auto (" + exactNumber(s.radiusFootprints) + " pixel footprints)";
+    return "alpha " + exactNumber(s.alpha) + ", radius " + radius + ", eye " + toString(s.eye) + ", max_depth " +
+           std::to_string(s.maxDepth) + ", update " + toString(s.update) + ", counting " + toString(s.counting) +
+           ", direct " + toString(s.direct) + ", caustic_boost " + exactNumber(s.causticBoost);
 }
 
 std::string sceneFileHash(const std::string& path) {

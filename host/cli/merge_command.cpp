@@ -13,6 +13,7 @@
 // paths, direct light by shadow rays) is averaged over each share's eye passes or shadow
 // samples; weighing it by photons is its own weight as far as the shares ran as many of those
 // per photon, which they do with one batch (up to the first batches' ramp).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -71,6 +72,16 @@ Share readShare(const std::string& path) {
     return share;
 }
 
+std::vector<std::string> splitSettings(const std::string& text) {
+    std::vector<std::string> items;
+    for (size_t start = 0;;) {
+        size_t comma = text.find(", ", start);
+        items.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) return items;
+        start = comma + 2;
+    }
+}
+
 // Throws UsageError naming `share` if it is not a part of the render `first` is a part of,
 // or holds a part that an earlier share holds.
 void checkMatches(const Share& share, const Share& first, const std::map<uint32_t, std::string>& holders) {
@@ -91,9 +102,19 @@ void checkMatches(const Share& share, const Share& first, const std::map<uint32_
     if (share.attribute(part_keys::kSeed) != first.attribute(part_keys::kSeed))
         refuse("seed " + share.attribute(part_keys::kSeed) + ", but " + first.path + " seed " + first.attribute(part_keys::kSeed) +
                " (a part's photons are its range of the seed's stream)");
-    if (share.attribute(part_keys::kEstimator) != first.attribute(part_keys::kEstimator))
-        refuse("rendered with " + share.attribute(part_keys::kEstimator) + ", but " + first.path + " with " +
-               first.attribute(part_keys::kEstimator));
+    if (share.attribute(part_keys::kEstimator) != first.attribute(part_keys::kEstimator)) {
+        // Only the settings that differ, of the list estimatorSettingsText writes.
+        std::vector<std::string> mine = splitSettings(share.attribute(part_keys::kEstimator)),
+                                 theirs = splitSettings(first.attribute(part_keys::kEstimator));
+        std::string these, those;
+        for (size_t i = 0; i < std::max(mine.size(), theirs.size()); ++i) {
+            std::string a = i < mine.size() ? mine[i] : "", b = i < theirs.size() ? theirs[i] : "";
+            if (a == b) continue;
+            these += (these.empty() ? "" : ", ") + a;
+            those += (those.empty() ? "" : ", ") + b;
+        }
+        refuse("rendered with " + these + ", but " + first.path + " with " + those);
+    }
     for (uint32_t index : share.parts)
         if (holders.count(index))
             throw UsageError(share.path + ": part " + std::to_string(index) + "/" + std::to_string(share.partCount) +
@@ -144,9 +165,16 @@ void addMergeCommand(CLI::App& app, std::function<int()>& run) {
             writeImage(merged, options->output, metadata);
             std::printf("merged:              %s %s, %s photons\n", all.size() == 1 ? "part" : "parts",
                         formatPartList(all, first.partCount).c_str(), formatCount(double(photons)).c_str());
-            if (all.size() < first.partCount)
-                std::fprintf(stderr, "ppmcl: note: %zu of the %u parts are missing; the image holds the photons of the rest\n",
-                             size_t(first.partCount - all.size()), first.partCount);
+            if (all.size() < first.partCount) {
+                std::set<uint32_t> missing;
+                for (uint32_t index = 1; index <= first.partCount; ++index)
+                    if (!all.count(index)) missing.insert(index);
+                std::string which = missing.size() == 1  ? "part " + formatPartList(missing, first.partCount) + " is"
+                                    : missing.size() <= 16 ? "parts " + formatPartList(missing, first.partCount) + " are"
+                                                           : std::to_string(missing.size()) + " of the " +
+                                                                 std::to_string(first.partCount) + " parts are";
+                std::fprintf(stderr, "ppmcl: note: %s missing; the image holds the photons of the parts given\n", which.c_str());
+            }
             std::printf("wrote:               %s\n", options->output.c_str());
             return ExitOk;
         };
