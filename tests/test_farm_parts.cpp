@@ -164,6 +164,20 @@ TEST(FarmParts, PartsTraceTheirOwnEyePasses) {
     EXPECT_GT(differingValues(first.image, second.image), 20u);
 }
 
+// Under a sphere light the fixed eye pass's pixel centres leave the shadow rays' samples
+// as the only random numbers: parts differ only if their samples do.
+TEST(FarmParts, PartsTraceTheirOwnShadowSamples) {
+    fs::path work = freshDirectory("farm-shadow");
+    nlohmann::json scene = loneBallScene();
+    scene["lights"] = nlohmann::json::parse(R"([{"type": "sphere", "center": [0,4,0], "radius": 1, "power": [400,400,400]}])");
+    std::string path = writeScene(work, "ball.json", scene);
+    Rendered first = render(path, work / "p1.exr", "--eye fixed --part 1/2", kOneThread);
+    Rendered second = render(path, work / "p2.exr", "--eye fixed --part 2/2", kOneThread);
+    Rendered again = render(path, work / "p1-again.exr", "--eye fixed --part 1/2", kOneThread);
+    EXPECT_EQ(differingValues(first.image, again.image), 0u);
+    EXPECT_GT(differingValues(first.image, second.image), first.image.rgb.size() / 10);
+}
+
 TEST(FarmParts, MergeIsThePhotonWeightedMeanOfTheParts) {
     fs::path work = freshDirectory("farm-merge");
     std::string scene = writeScene(work, "glass.json", glassScene());
