@@ -220,6 +220,10 @@ TEST(FarmParts, BadPartIsRefusedNamingTheFlag) {
     Finished r = runPpmcl("render " + scene + " --photons 3 --part 2/4 --quiet -o " + (work / "few.exr").string());
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_TRUE(contains(r.output, "--part 2/4: the render's 3 photons")) << r.output;
+    r = runPpmcl("render " + scene + " --part 2/4 --quiet -o " + (work / "only.png").string());
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "--part: expected an .exr among the outputs")) << r.output;
+    EXPECT_FALSE(fs::exists(work / "only.png"));
 }
 
 TEST(FarmParts, MergeRefusesWhatIsNotPartsOfOneRenderAndWritesNothing) {
@@ -242,6 +246,9 @@ TEST(FarmParts, MergeRefusesWhatIsNotPartsOfOneRenderAndWritesNothing) {
     render(scene, ofThree, "--part 2/3 --photons 4000");
     render(scene, seed2, "--part 2/2 --photons 4000 --seed 2");
     render(scene, alpha, "--part 2/2 --photons 4000 --alpha 0.7");
+    std::string png = (work / "p2.png").string();
+    ASSERT_EQ(runPpmcl("render " + scene + " --part 2/2 --photons 4000 --quiet -o " + png + " -o " +
+                       (work / "p2-too.exr").string()).exitCode, 0);
     std::string missing = (work / "nowhere.exr").string();
     std::ofstream(work / "not-an-image.exr") << "not an EXR\n";
     std::string garbage = (work / "not-an-image.exr").string();
@@ -257,6 +264,7 @@ TEST(FarmParts, MergeRefusesWhatIsNotPartsOfOneRenderAndWritesNothing) {
              {p1 + " " + missing, missing, "no such file"},
              {garbage + " " + p2, garbage, "cannot read the image"},
              {p1 + " " + plain, plain, "not a part of a farm render"},
+             {p1 + " " + png, png, "a png image, expected a part's EXR file"},
              {p1 + " " + smallPart, smallPart, "32x24 pixels, but " + p1 + " has 64x48"},
              {p1 + " " + brighterPart, brighterPart, "rendered from the scene " + brighterScene},
              {p1 + " " + ofThree, ofThree, "is of 2 parts"},

@@ -57,6 +57,9 @@ Share readShare(const std::string& path) {
     Share share;
     share.path = path;
     share.image = asUsageError("", [&] { return readImage(path, &share.attributes); });
+    // A PNG holds 8-bit sRGB, clamped at 1: averaging it would not average the radiance.
+    if (std::string format = imageFileFormat(path); format != "openexr")
+        throw UsageError(path + ": a " + format + " image, expected a part's EXR file (linear float)");
     const std::string& parts = share.attribute(part_keys::kPart);
     if (!parsePartList(parts, share.parts, share.partCount))
         throw UsageError(path + ": " + part_keys::kPart + ": expected i/K or a list i,j/K (1 <= i <= K <= " +

@@ -1,6 +1,7 @@
 // `ppmcl render`: renders a scene progressively and writes the images and figures.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
+#include "film/image.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 #include "util/atomic_file.h"
@@ -98,6 +100,9 @@ int RenderCommand::run() const {
         std::string stem = std::filesystem::path(scenePath).stem().string();
         targets = {stem + ".exr", stem + ".png"};
     }
+    // A part is for `merge`, which reads EXR only (a PNG is clamped 8-bit sRGB).
+    if (farmPart && std::none_of(targets.begin(), targets.end(), isExrPath))
+        throw UsageError("--part: expected an .exr among the outputs (-o), which `ppmcl merge` reads");
     // Every output is checked before the work, so none is found unwritable after it.
     std::vector<NamedPath> outputFiles;
     for (const std::string& target : targets) {

@@ -25,6 +25,8 @@ static std::string extension(const std::string& path) {
     return e;
 }
 
+bool isExrPath(const std::string& path) { return extension(path) == ".exr"; }
+
 void checkOutputPath(const std::string& path) {
     std::string e = extension(path);
     if (e != ".exr" && e != ".png") throw std::runtime_error(path + ": expected an output file ending in .exr or .png");
@@ -32,7 +34,7 @@ void checkOutputPath(const std::string& path) {
 }
 
 void writeImage(const Image& image, const std::string& path, const std::map<std::string, std::string>& metadata) {
-    bool exr = extension(path) == ".exr";
+    bool exr = isExrPath(path);
     // Encoded in memory and written by writeFileAtomically, which checks every write: OIIO's
     // PNG writer does not report a full disk, and left a 0-byte file over the old image.
     std::vector<unsigned char> encoded;
@@ -80,6 +82,11 @@ Image readImage(const std::string& path, std::map<std::string, std::string>* att
     for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i)
         for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = all[i * spec.nchannels + (grey ? 0 : c)];
     return image;
+}
+
+std::string imageFileFormat(const std::string& path) {
+    auto input = OIIO::ImageInput::open(path);
+    return input ? input->format_name() : "";
 }
 
 } // namespace ppmcl

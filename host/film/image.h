@@ -21,6 +21,11 @@ void writeImage(const Image& image, const std::string& path,
 // `attributes`, if given, receives the file's string attributes named "ppmcl:..." (what
 // writeImage's metadata put in an EXR).
 Image readImage(const std::string& path, std::map<std::string, std::string>* attributes = nullptr);
+// The format OpenImageIO reads `path` as, by its contents ("openexr", "png", ...); "" if none.
+std::string imageFileFormat(const std::string& path);
+
+// Whether `path` ends in .exr (any case): what writeImage writes as linear float.
+bool isExrPath(const std::string& path);
 
 // Throws if `path` does not end in .exr or .png or could not be written (checkOutputFile):
 // checked before a render starts, not after.
