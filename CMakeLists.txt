@@ -49,6 +49,7 @@ add_library(ppmcl_scene STATIC
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
   host/scene/shape_loader.cpp
+  host/scene/instances.cpp
   host/scene/light_loader.cpp
   host/scene/material_loader.cpp
   host/scene/texture_loader.cpp
@@ -80,9 +81,13 @@ add_library(ppmcl_core STATIC
   host/render/radius_schedule.cpp
   host/render/reachability.cpp
   host/render/renderer.cpp
+  host/render/render_plan.cpp
   host/film/image.cpp
   host/film/metrics.cpp
+  host/film/tev_protocol.cpp
+  host/film/display_server.cpp
   host/util/atomic_file.cpp
+  host/util/tcp_connection.cpp
   ${PPMCL_EMBEDDED})
 target_include_directories(ppmcl_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR} ${OIIO_INCLUDE_DIR})
 target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
