@@ -1,8 +1,8 @@
 // `ppmcl render`: renders a scene progressively and writes the images and figures.
 #include <unistd.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,10 +12,12 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "cli/farm_part.h"
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
 #include "film/display_server.h"
+#include "film/image.h"
 #include "render/renderer.h"
 #include "scene/scene_loader.h"
 #include "util/atomic_file.h"
@@ -25,7 +27,7 @@ namespace ppmcl {
 namespace {
 
 struct RenderCommand {
-    std::string scenePath, statsJson, device, snapshotEvery, displayServer;
+    std::string scenePath, statsJson, device, snapshotEvery, displayServer, part;
     std::vector<std::string> outputs;
     std::string aov;
     RenderFlags flags;
@@ -59,7 +61,7 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
             {"eye_direct_seconds", stats.directSeconds},
             {"settings",
              {{"alpha", s.alpha}, {"initial_radius", describeInitialRadius(s)}, {"eye", toString(s.eye)}, {"batch", s.batch}, {"seed", s.seed},
-              {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
+              {"first_photon", s.firstPhoton}, {"first_sample", s.firstSample}, {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
               {"direct", toString(s.direct)}}}};
 }
 
@@ -97,15 +99,30 @@ unsigned parseAuxiliaryImages(const std::string& text) {
 
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
+    std::optional<FarmPart> farmPart;
+    if (!part.empty()) farmPart = parseFarmPart(part);
     Scene scene = loadScene(scenePath, flags.sceneOptions());
     std::vector<std::string> targets = outputs;
     flags.apply(scene.render);
     // `--time` alone renders for that long: the scene file's photon count would stop it first.
     if (flags.has("time") && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
+    // What merge needs to match the shares and to weigh them: set before the part takes its share.
+    std::map<std::string, std::string> partMetadata;
+    if (farmPart) {
+        partMetadata = {{part_keys::kPart, formatPartList({farmPart->index}, farmPart->count)},
+                        {part_keys::kPhotonsTotal, std::to_string(scene.render.photons)},
+                        {part_keys::kSceneHash, sceneFileHash(scenePath)},
+                        {part_keys::kSeed, std::to_string(scene.render.seed)},
+                        {part_keys::kEstimator, estimatorSettingsText(scene.render)}};
+        applyFarmPart(*farmPart, scene.render);
+    }
     if (targets.empty()) {
         std::string stem = std::filesystem::path(scenePath).stem().string();
         targets = {stem + ".exr", stem + ".png"};
     }
+    // A part is for `merge`, which reads EXR only (a PNG is clamped 8-bit sRGB).
+    if (farmPart && std::none_of(targets.begin(), targets.end(), isExrPath))
+        throw UsageError("--part: expected an .exr among the outputs (-o), which `ppmcl merge` reads");
     // Every output is checked before the work, so none is found unwritable after it.
     std::vector<NamedPath> outputFiles;
     for (const std::string& target : targets) {
@@ -140,8 +157,9 @@ int RenderCommand::run() const {
     // Each target on its own, so one that fails does not stop the others; returns the
     // failures, by target.
     auto writeAll = [&](const Image& image, uint64_t photonsEmitted) {
-        std::map<std::string, std::string> metadata = {
-            {"ppmcl:photons_emitted", std::to_string(photonsEmitted)}, {"ppmcl:scene", scenePath}};
+        std::map<std::string, std::string> metadata = partMetadata;
+        metadata["ppmcl:photons_emitted"] = std::to_string(photonsEmitted);
+        metadata["ppmcl:scene"] = scenePath;
         std::map<std::string, std::string> failures;
         for (const std::string& target : targets) {
             try {
@@ -267,6 +285,10 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
                     "add layers to EXR outputs for denoisers: albedo, normal, depth (comma-separated), at the first "
                     "surface that is not a mirror or glass")
         ->check(nonEmpty("albedo, normal or depth, or a comma-separated list of them"));
+    sub->add_option("--part", command->part,
+                    "render farms: this machine's share i/K of the render (--photons is the total over all K); "
+                    "combine the shares' EXR files with `ppmcl merge`")
+        ->check(nonEmpty("i/K, part i of K"));
     sub->add_option("--snapshot-every", command->snapshotEvery, "write the images every so often, e.g. 30s")
         ->check(nonEmpty("a duration > 0 such as 30s"));
     sub->add_option("--display-server", command->displayServer,

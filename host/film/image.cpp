@@ -25,6 +25,8 @@ static std::string extension(const std::string& path) {
     return e;
 }
 
+bool isExrPath(const std::string& path) { return extension(path) == ".exr"; }
+
 void checkOutputPath(const std::string& path) {
     std::string e = extension(path);
     if (e != ".exr" && e != ".png") throw std::runtime_error(path + ": expected an output file ending in .exr or .png");
@@ -32,7 +34,7 @@ void checkOutputPath(const std::string& path) {
 }
 
 void writeImage(const Image& image, const std::string& path, const std::map<std::string, std::string>& metadata) {
-    bool exr = extension(path) == ".exr";
+    bool exr = isExrPath(path);
     // Encoded in memory and written by writeFileAtomically, which checks every write: OIIO's
     // PNG writer does not report a full disk, and left a 0-byte file over the old image.
     std::vector<unsigned char> encoded;
@@ -73,13 +75,19 @@ void writeImage(const Image& image, const std::string& path, const std::map<std:
     writeFileAtomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
 }
 
-Image readImage(const std::string& path) {
+Image readImage(const std::string& path, std::map<std::string, std::string>* attributes) {
     // Colour as stored: OpenImageIO would otherwise multiply a PNG's colour by its alpha.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     auto input = OIIO::ImageInput::open(path, &config);
     if (!input) throw std::runtime_error(path + ": cannot read the image: " + OIIO::geterror());
     const OIIO::ImageSpec& spec = input->spec();
+    if (attributes) {
+        attributes->clear();
+        for (const OIIO::ParamValue& attribute : spec.extra_attribs)
+            if (attribute.type() == OIIO::TypeDesc::STRING && attribute.name().string().rfind("ppmcl:", 0) == 0)
+                (*attributes)[attribute.name().string()] = attribute.get_string();
+    }
     Image image(spec.width, spec.height);
     std::vector<float> all(size_t(spec.width) * spec.height * spec.nchannels);
     if (!input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
@@ -89,6 +97,11 @@ Image readImage(const std::string& path) {
     for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i)
         for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = all[i * spec.nchannels + (grey ? 0 : c)];
     return image;
+}
+
+std::string imageFileFormat(const std::string& path) {
+    auto input = OIIO::ImageInput::open(path);
+    return input ? input->format_name() : "";
 }
 
 } // namespace ppmcl
