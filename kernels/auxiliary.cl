@@ -26,23 +26,17 @@ __kernel void auxiliaryPass(SCENE_PARAMETERS __global const Camera* camera, __gl
         RayHit met;
         float t = traceSceneRay(&scene, origin, direction, NO_HIT, 0, &met);
         if (t == NO_HIT) return;
-        Primitive primitive = hitPrimitive(&scene, met);
-        __global const Material* material = materials + primitive.material;
-        SurfaceHit hit = surfaceHit(&primitive, origin, direction, t);
-#ifdef HAS_MESH_UVS
-        meshTextureCoordinates(&primitive, triangleUvs, &hit);
-#endif
-        float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
-        int entering = dot(direction, hit.normal) < 0.0f;
-        float3 facing = entering ? hit.normal : -hit.normal;
-        float3 shadingFacing = surfaceShadingSide(hit, entering, -direction);
+        SurfacePoint surface = surfacePoint(&scene, met, origin, direction, t);
+        __global const Material* material = surface.material;
+        float3 albedo = surface.albedo, facing = surface.facing, shadingFacing = surface.shadingFacing;
+        SurfaceHit hit = surface.hit;
         distance += t;
         if (materialHoldsHitPoints(material)) {
             albedoSum[pixel] += (float4)(weight * materialReflectance(material, albedo), 0.0f);
             normalDepthSum[pixel] += (float4)(shadingFacing, distance);
             return;
         }
-        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, entering, albedo, &sampler);
+        MaterialSample next = sampleMaterial(material, -direction, shadingFacing, surface.entering, albedo, &sampler);
         keepToTheSurfaceSides(&next, facing);
         weight *= next.weight;
         if (fmax(weight.x, fmax(weight.y, weight.z)) <= 0.0f) return;

@@ -132,17 +132,11 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
         float t = traceEyeRay(&scene, ray.origin, ray.direction, &met, &lightSeen);
         emitted += ray.weight * ray.emissionScale * lightSeen;
         if (t == NO_HIT || met.primitive < 0) continue; /* a sphere light (seen, blocking nothing else) or nothing */
-        Primitive primitive = hitPrimitive(&scene, met);
-        __global const Material* material = materials + primitive.material;
-        SurfaceHit hit = surfaceHit(&primitive, ray.origin, ray.direction, t);
-#ifdef HAS_MESH_UVS
-        meshTextureCoordinates(&primitive, triangleUvs, &hit);
-#endif
-        float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
-        float3 point = hit.point, normal = hit.normal;
-        int entering = dot(ray.direction, normal) < 0.0f;
-        float3 facing = entering ? normal : -normal;
-        float3 shadingFacing = surfaceShadingSide(hit, entering, -ray.direction);
+        SurfacePoint surface = surfacePoint(&scene, met, ray.origin, ray.direction, t);
+        __global const Material* material = surface.material;
+        SurfaceHit hit = surface.hit;
+        float3 albedo = surface.albedo, point = hit.point, facing = surface.facing, shadingFacing = surface.shadingFacing;
+        int entering = surface.entering;
         float distance = ray.distance + t;
 
         if (materialHoldsHitPoints(material)) {
@@ -203,7 +197,7 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
                 hitPoint->outgoing = (float4)(-ray.direction, materialIsLambertian(material) ? 0.0f : 1.0f);
                 hitPoint->pixel = pixel;
                 hitPoint->state = pixel; /* the fixed eye pass's host gives each its own */
-                hitPoint->material = primitive.material;
+                hitPoint->material = surface.materialIndex;
                 hitPoint->shadingNormal = encodeOctahedral(shadingFacing);
             }
             continue;

@@ -79,17 +79,11 @@ __kernel void tracePhotons(SCENE_PARAMETERS __global const EmissionCone* cones, 
         RayHit met;
         float t = traceSceneRay(&scene, origin, direction, NO_HIT, 0, &met);
         if (t == NO_HIT) return;
-        Primitive primitive = hitPrimitive(&scene, met);
-        __global const Material* material = materials + primitive.material;
-        SurfaceHit hit = surfaceHit(&primitive, origin, direction, t);
-#ifdef HAS_MESH_UVS
-        meshTextureCoordinates(&primitive, triangleUvs, &hit);
-#endif
-        float3 albedo = materialAlbedo(material, hit.u, hit.v, textureImages, texels);
-        float3 point = hit.point, normal = hit.normal;
-        int entering = dot(direction, normal) < 0.0f;
-        float3 facing = entering ? normal : -normal;
-        float3 shadingFacing = surfaceShadingSide(hit, entering, -direction);
+        SurfacePoint surface = surfacePoint(&scene, met, origin, direction, t);
+        __global const Material* material = surface.material;
+        SurfaceHit hit = surface.hit;
+        float3 albedo = surface.albedo, point = hit.point, facing = surface.facing, shadingFacing = surface.shadingFacing;
+        int entering = surface.entering;
         if (materialHoldsHitPoints(material)) {
 #ifdef DIRECT_BY_RAYS
             /* Light straight from a light source is sampled by shadow rays instead. */

@@ -5,7 +5,9 @@
 #define PPMCL_SCENE_VIEW_H
 
 #include "shared/geometry.h"
+#include "shared/materials.h"
 #include "shared/pass_parameters.h"
+#include "shared/textures.h"
 #include "shared/types.h"
 
 #define SCENE_VIEW_FIELD(type, name) __global const type* name;
@@ -44,6 +46,34 @@ inline Primitive hitPrimitive(const SceneView* scene, RayHit hit) {
     if (hit.instance >= 0) return instancePrimitive(scene->primitives + hit.primitive, scene->instances + hit.instance);
 #endif
     return scene->primitives[hit.primitive];
+}
+
+/* A surface point as every pass reads it after a hit: where (moved onto the surface), its
+ * material and the albedo there, and its sides toward the arriving ray. */
+typedef struct {
+    SurfaceHit hit;
+    int materialIndex;
+    __global const Material* material;
+    float3 albedo;
+    int entering;         /* the ray arrives on the outward normal's side */
+    float3 facing;        /* the geometric normal on the arriving side */
+    float3 shadingFacing; /* the shading normal on that side */
+} SurfacePoint;
+
+inline SurfacePoint surfacePoint(const SceneView* scene, RayHit met, float3 origin, float3 direction, float t) {
+    SurfacePoint s;
+    Primitive primitive = hitPrimitive(scene, met);
+    s.materialIndex = primitive.material;
+    s.material = scene->materials + primitive.material;
+    s.hit = surfaceHit(&primitive, origin, direction, t);
+#ifdef HAS_MESH_UVS
+    meshTextureCoordinates(&primitive, scene->triangleUvs, &s.hit);
+#endif
+    s.albedo = materialAlbedo(s.material, s.hit.u, s.hit.v, scene->textureImages, scene->texels);
+    s.entering = dot(direction, s.hit.normal) < 0.0f;
+    s.facing = s.entering ? s.hit.normal : -s.hit.normal;
+    s.shadingFacing = surfaceShadingSide(s.hit, s.entering, -direction);
+    return s;
 }
 
 #endif
