@@ -129,6 +129,40 @@ TEST(ImageTextures, LoaderDecodesSrgbAndLooksUpBilinearly) {
         << "a file two materials name is read once";
 }
 
+// "scale" multiplies (u, v) before the lookup: repeats, and a negative one mirrors.
+TEST(ImageTextures, ScaleRepeatsAndMirrors) {
+    for (const json& scale : {json(2.5), json({3.0, -1.5}), json({-0.5, 4.0})}) {
+        json file = floorScene(quadFloor());
+        file["materials"]["textured"]["albedo"]["scale"] = scale;
+        Scene scene = parseScene(file.dump(), (directory() / "textures.json").string());
+        double su = scale.is_array() ? scale[0].get<double>() : scale.get<double>();
+        double sv = scale.is_array() ? scale[1].get<double>() : su;
+        int compared = 0;
+        for (double u = -0.7; u < 1.6; u += 0.043)
+            for (double v = -0.6; v < 1.7; v += 0.047) {
+                float3 albedo = materialAlbedo(&scene.materials[0], float(u), float(v), scene.textureImages.data(), scene.texels.data());
+                EXPECT_NEAR(albedo.x, bilinear(u * su, v * sv, 0), 1e-4) << scale << " at " << u << ", " << v;
+                EXPECT_NEAR(albedo.z, bilinear(u * su, v * sv, 2), 1e-4) << scale << " at " << u << ", " << v;
+                ++compared;
+            }
+        EXPECT_GT(compared, 2000);
+    }
+    const std::string at = "materials.textured.albedo.scale";
+    for (const auto& [value, expected] : std::vector<std::pair<json, std::string>>{
+             {json(0.0), at + ": expected a non-zero number"},
+             {json({1.0, 2.0, 3.0}), at + ": expected a number or an array of 2 numbers"},
+             {json("big"), at + ": expected a number or an array of 2 numbers"},
+             {json({1.0, 2e6}), at + "[1]: expected a number in [-1e+06, 1e+06]"}}) {
+        json file = floorScene(quadFloor());
+        file["materials"]["textured"]["albedo"]["scale"] = value;
+        EXPECT_NE(errorOf(file).find(expected), std::string::npos) << errorOf(file);
+    }
+    json beside = json::parse(R"({"checkerboard": {}, "scale": 2})");
+    json file = floorScene(quadFloor());
+    file["materials"]["textured"]["albedo"] = beside;
+    EXPECT_NE(errorOf(file).find("albedo.scale: expected a scale beside \"texture\""), std::string::npos) << errorOf(file);
+}
+
 TEST(ImageTextures, BadTexturesAreRefused) {
     json missing = floorScene(quadFloor());
     missing["materials"]["textured"]["albedo"]["texture"] = "nowhere.png";
@@ -184,8 +218,11 @@ TEST(ImageTextures, TexturedFloorMatchesTheClosedFormAsQuadAndAsMesh) {
 
 // Mitsuba 3.9.1 (scalar_rgb), rendering a quad whose vertices' v is 0 at its bottom under an
 // image whose top row is red and bottom row blue, shows red at the quad's top from an OBJ and
-// blue from a PLY (it flips an OBJ's v by default, not a PLY's). The same XML files through
-// ppmcl must show the same.
+// blue from a PLY (it flips an OBJ's v by default, not a PLY's); a rectangle (v = 0 at its
+// bottom edge) shows blue at its top, and with a to_uv scale of v by 0.5 red all over (its
+// lookup reaches only the image's top half: the scale applies before the image's v = 0 at
+// the top, which no flip of the shape's v reproduces). The same XML files through ppmcl must
+// show the same.
 TEST(ImageTextures, MitsubaXmlMeshesReadTheirImagesAsMitsubaDoes) {
     std::filesystem::path d = freshDirectory("uv-orientation");
     // 8 rows, so that bilinear lookups near either edge stay within one colour.
@@ -200,26 +237,41 @@ TEST(ImageTextures, MitsubaXmlMeshesReadTheirImagesAsMitsubaDoes) {
     std::ofstream(d / "quad.ply") << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
                                      "property float u\nproperty float v\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
                                      "-1 -1 0 0 0\n1 -1 0 1 0\n1 1 0 1 1\n-1 1 0 0 1\n3 0 1 2\n3 0 2 3\n";
-    for (const char* kind : {"obj", "ply"}) {
-        std::string xml = std::string(R"(<scene version="3.0.0">
+    struct Case {
+        const char* name;
+        std::string shape, toUv;
+        bool topRed, bottomRed; // Mitsuba's
+    };
+    const std::string halfV = R"(<transform name="to_uv"><scale x="1" y="0.5"/></transform>)";
+    const Case cases[] = {
+        {"obj", R"(type="obj"><string name="filename" value="quad.obj"/><boolean name="face_normals" value="true"/>)", "", true, false},
+        {"ply", R"(type="ply"><string name="filename" value="quad.ply"/><boolean name="face_normals" value="true"/>)", "", false, true},
+        {"rectangle", R"(type="rectangle">)", "", false, true},
+        {"rectangle, v scaled by 0.5", R"(type="rectangle">)", halfV, true, true},
+        {"obj, v scaled by 0.5", R"(type="obj"><string name="filename" value="quad.obj"/><boolean name="face_normals" value="true"/>)", halfV,
+         true, true},
+    };
+    int index = 0;
+    for (const Case& c : cases) {
+        std::string xml = R"(<scene version="3.0.0">
   <sensor type="perspective"><float name="fov" value="60"/><transform name="to_world"><lookat origin="0,0,3" target="0,0,0" up="0,1,0"/></transform>
     <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film></sensor>
-  <shape type=")") + kind + R"("><string name="filename" value="quad.)" + kind + R"("/><boolean name="face_normals" value="true"/>
+  <shape )" + c.shape + R"(
     <bsdf type="twosided"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="tex.png"/>
-    <string name="filter_type" value="nearest"/></texture></bsdf></bsdf></shape>
+    <string name="filter_type" value="nearest"/>)" + c.toUv + R"(</texture></bsdf></bsdf></shape>
   <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
 </scene>)";
-        std::filesystem::path file = d / (std::string(kind) + ".xml");
+        std::filesystem::path file = d / ("case" + std::to_string(index++) + ".xml");
         std::ofstream(file) << xml;
         Scene scene = loadScene(file.string(), SceneLoadOptions{true, nullptr});
         scene.render.photons = 20000;
         scene.render.eye = EyeMode::Fixed;
         Image image = renderToEnd(scene);
-        const float* top = image.pixel(8, 4);
-        const float* bottom = image.pixel(8, 11);
-        bool obj = std::string(kind) == "obj";
-        EXPECT_GT(obj ? top[0] : top[2], 0.5f) << kind << ": the quad's top shows the image's " << (obj ? "top (red)" : "bottom (blue)");
-        EXPECT_GT(obj ? bottom[2] : bottom[0], 0.5f) << kind;
-        EXPECT_LT(obj ? top[2] : top[0], 0.05f) << kind;
+        for (bool top : {true, false}) {
+            const float* pixel = image.pixel(8, top ? 4 : 11);
+            bool red = top ? c.topRed : c.bottomRed;
+            EXPECT_GT(pixel[red ? 0 : 2], 0.5f) << c.name << ": the quad's " << (top ? "top" : "bottom") << " shows " << (red ? "red" : "blue");
+            EXPECT_LT(pixel[red ? 2 : 0], 0.05f) << c.name << (top ? ", top" : ", bottom");
+        }
     }
 }

@@ -270,6 +270,9 @@ void expectSameScene(const Scene& a, const Scene& b, bool compareRender = true) 
         EXPECT_FLOAT_EQ(m.roughness, n.roughness) << i;
         EXPECT_TRUE(near3({m.eta.x, m.eta.y, m.eta.z}, {n.eta.x, n.eta.y, n.eta.z})) << i;
         EXPECT_EQ(m.texture, n.texture) << i;
+        // A checkerboard's odd colour and scale, an image's scale of u and v.
+        EXPECT_TRUE(near3({m.color1.x, m.color1.y, m.color1.z}, {n.color1.x, n.color1.y, n.color1.z})) << i;
+        EXPECT_NEAR(m.color1.w, n.color1.w, 1e-5f) << i;
     }
     ASSERT_EQ(a.lights.size(), b.lights.size());
     for (size_t i = 0; i < a.lights.size(); ++i) {
@@ -294,11 +297,12 @@ std::string readText(const std::string& path) {
 }
 
 // JSON -> XML -> JSON keeps every scene of the repository that Mitsuba can hold: the geometry,
-// materials (diffuse as twosided, conductors, rough glass), lights, the thin lens, max_depth.
+// materials (diffuse as twosided, conductors, rough glass, an image's scale), lights, the thin
+// lens, max_depth.
 TEST(MitsubaXml, JsonScenesWrittenAsXmlReadBackAlike) {
     fs::path directory = freshDirectory("mitsuba-reverse") / "xml";
     fs::create_directories(directory);
-    for (const char* name : {"sphere", "cornell-box", "glossy-panel", "daylight", "glasses-dof", "tumbler"}) {
+    for (const char* name : {"sphere", "cornell-box", "glossy-panel", "daylight", "glasses-dof", "tumbler", "textured-floor"}) {
         SCOPED_TRACE(name);
         std::string source = std::string(PPMCL_SOURCE_DIR) + "/scenes/" + name + ".json";
         std::string output = (directory / (std::string(name) + ".xml")).string();

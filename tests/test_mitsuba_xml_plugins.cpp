@@ -89,7 +89,14 @@ TEST(MitsubaXmlBsdfs, DiffuseAndTextures) {
     // A texture declared at the top with an id, used by <ref name="reflectance">.
     Translated referenced = translate("<texture type=\"bitmap\" id=\"wood\"><string name=\"filename\" value=\"wood.png\"/></texture>\n"
                                       "<shape type=\"sphere\"><bsdf type=\"diffuse\"><ref name=\"reflectance\" id=\"wood\"/></bsdf></shape>");
-    EXPECT_EQ(referenced.scene["materials"].begin().value()["albedo"], json({{"texture", "wood.png"}}));
+    // Mitsuba's image v = 0 is the top row, ppmcl's the bottom: v's scale changes sign.
+    EXPECT_EQ(referenced.scene["materials"].begin().value()["albedo"], json({{"texture", "wood.png"}, {"scale", {1.0, -1.0}}}));
+    json scaled = material("<bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"wood.png\"/>"
+                           "<transform name=\"to_uv\"><scale x=\"3\" y=\"2.5\"/></transform></texture></bsdf>");
+    EXPECT_EQ(scaled["albedo"], json({{"texture", "wood.png"}, {"scale", {3.0, -2.5}}}));
+    expectRefusedAt("<shape type=\"sphere\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\">\n"
+                    "<string name=\"filename\" value=\"wood.png\"/><transform name=\"to_uv\"><translate x=\"0.5\"/></transform></texture></bsdf></shape>",
+                    "<transform name=\"to_uv\"", "other than a scale of u and v");
     expectRefusedAt("<shape type=\"sphere\"><bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\">\n"
                     "<transform name=\"to_uv\"><rotate z=\"1\" angle=\"10\"/></transform></texture></bsdf></shape>",
                     "<transform name=\"to_uv\"", "one uniform positive scale");

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,21 @@ TEST(SceneLoader, ValidSceneLoads) {
     EXPECT_FLOAT_EQ(scene.lights[1].selectCdf, 1.0f);
     EXPECT_NEAR(scene.lights[0].selectProbability, 0.5, 1e-4); // 4 pi 100 W against 1256.6 W
     EXPECT_EQ(scene.render.photons, 1000u);
+}
+
+// Every JSON scene of scenes/ loads and holds something lit: a scene added there is checked
+// without being named here.
+TEST(SceneLoader, EverySceneOfTheRepositoryLoads) {
+    size_t scenes = 0;
+    for (const std::filesystem::directory_entry& entry : std::filesystem::directory_iterator(std::string(PPMCL_SOURCE_DIR) + "/scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        SCOPED_TRACE(entry.path().string());
+        Scene scene = loadScene(entry.path().string());
+        EXPECT_GT(scene.primitives.size(), 0u);
+        EXPECT_GT(scene.lights.size(), 0u);
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 14u);
 }
 
 TEST(SceneLoader, ProjectScenesLoad) {

@@ -50,7 +50,23 @@ void parseComplexIndex(const Field& m, Material& material) {
 // Beyond a million checks per unit of u, the checks' indices stop being exact in float.
 constexpr double kMaxCheckerboardScale = 1e6;
 
-// A diffuse albedo: 3 components, {"texture": "file.png"} (an image), or
+// An image texture's scale of (u, v): a number or [su, sv], each non-zero (a negative one
+// mirrors) and within the checkerboard's bound, beyond which texel positions stop being exact.
+glm::vec2 textureScale(const Field& field) {
+    const json& value = field.value();
+    bool pair = value.is_array() && value.size() == 2;
+    if (!value.is_number() && !pair) field.fail("a number or an array of 2 numbers (the scale of u and of v)");
+    glm::vec2 scale;
+    for (int axis = 0; axis < 2; ++axis) {
+        Field component = pair ? field.at(axis) : field;
+        double s = component.number(-kMaxCheckerboardScale, kMaxCheckerboardScale, false, false);
+        if (s == 0) component.fail("a non-zero number in [-1e6, 1e6]");
+        scale[axis] = float(s);
+    }
+    return scale;
+}
+
+// A diffuse albedo: 3 components, {"texture": "file.png", "scale": s} (an image), or
 // {"checkerboard": {"color0", "color1", "scale"}} with Mitsuba's defaults (0.4 and 0.2 grey)
 // and 2 checks per unit of u and v (2 x 2 on a quad).
 void parseAlbedo(const Field& albedo, Material& material, Scene& scene) {
@@ -58,14 +74,17 @@ void parseAlbedo(const Field& albedo, Material& material, Scene& scene) {
         material.color = toFloat4(albedo.color(1));
         return;
     }
-    albedo.requireObject({"checkerboard", "texture"});
+    albedo.requireObject({"checkerboard", "texture", "scale"});
     if (albedo.has("texture") && albedo.has("checkerboard")) albedo["texture"].fail("either a texture or a checkerboard, not both");
     if (albedo.has("texture")) {
         material.texture = TEXTURE_IMAGE;
         material.image = loadTextureImage(scene, albedo["texture"]);
         material.color = float4{0.5f, 0.5f, 0.5f, 0}; // only where a kernel reads no textures: never
+        glm::vec2 scale = albedo.has("scale") ? textureScale(albedo["scale"]) : glm::vec2(1);
+        material.color1 = float4{scale.x, scale.y, 0, 0};
         return;
     }
+    if (albedo.has("scale")) albedo["scale"].fail("a scale beside \"texture\" (a checkerboard's goes inside \"checkerboard\")");
     if (!albedo.has("checkerboard"))
         albedo.failMissing("checkerboard", "an object with color0, color1 and scale (or \"texture\": an image file)");
     Field checkerboard = albedo["checkerboard"];

@@ -45,7 +45,9 @@ INLINE float3 sampleImage(GLOBAL const TextureImage* image, GLOBAL const float4*
 
 /* A diffuse or plastic surface's albedo at texture coordinates (u, v): the colour, a
  * checkerboard's (Mitsuba's: color where floor(u scale) + floor(v scale) is even, color1 where
- * it is odd), or an image's. Kernels without textures (HAS_TEXTURES) read the colour alone. */
+ * it is odd), or an image's at (u color1.x, v color1.y) (its scale: repeats, or a mirrored v
+ * where a negative one gives an image v = 0 at its top row, as Mitsuba's bitmap). Kernels
+ * without textures (HAS_TEXTURES) read the colour alone. */
 INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v, GLOBAL const TextureImage* images,
                              GLOBAL const float4* texels) {
 #if !defined(__OPENCL_VERSION__) || defined(HAS_TEXTURES)
@@ -54,7 +56,7 @@ INLINE float3 materialAlbedo(GLOBAL const Material* m, float u, float v, GLOBAL 
         int parity = ((int)checkIndex(u, scale) + (int)checkIndex(v, scale)) & 1;
         return parity ? XYZ(m->color1) : XYZ(m->color);
     }
-    if (m->texture == TEXTURE_IMAGE) return sampleImage(images + m->image, texels, u, v);
+    if (m->texture == TEXTURE_IMAGE) return sampleImage(images + m->image, texels, u * m->color1.x, v * m->color1.y);
 #endif
     return XYZ(m->color);
 }

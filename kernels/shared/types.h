@@ -90,7 +90,8 @@ typedef struct {
     float4 eta;
     float4 k;
     /* A checkerboard (texture TEXTURE_CHECKERBOARD): the albedo of its odd checks (color holds
-     * the even ones'); w = its scale, the checks per unit of u and of v. */
+     * the even ones'); w = its scale, the checks per unit of u and of v. An image
+     * (TEXTURE_IMAGE): x, y the scale of u and of v before the lookup. */
     float4 color1;
     /* Plastic: xyz the coat's specular reflectance; w the base's diffuse normalisation
      * 1 / (ior^2 (1 - Fdr)), Fdr the coat's cosine-weighted reflectance from inside. */

@@ -132,6 +132,15 @@ void Writer::albedo(pugi::xml_node bsdf, const json& albedo, const char* name) {
         pugi::xml_node texture = object(bsdf, "texture", "bitmap");
         texture.append_attribute("name") = name;
         property(texture, "string", "filename", albedo["texture"].get<std::string>());
+        // The reader's bitmapScale backwards: Mitsuba's v = 0 is the image's top row.
+        glm::dvec2 scale(1);
+        if (albedo.contains("scale"))
+            scale = albedo["scale"].is_array() ? glm::dvec2(albedo["scale"][0], albedo["scale"][1]) : glm::dvec2(albedo["scale"].get<double>());
+        pugi::xml_node toUv = texture.append_child("transform");
+        toUv.append_attribute("name") = "to_uv";
+        pugi::xml_node scaleNode = toUv.append_child("scale");
+        scaleNode.append_attribute("x") = number(scale.x).c_str();
+        scaleNode.append_attribute("y") = number(-scale.y).c_str();
     }
 }
 
@@ -215,6 +224,9 @@ void Writer::shape(pugi::xml_node root, const json& s, const std::string& field)
         transform.append_attribute("name") = "to_world";
         matrix(transform, placement * meshPlacement);
         if (s.contains("face_normals")) property(out, "boolean", "face_normals", s["face_normals"].get<bool>() ? "true" : "false");
+        // Mitsuba's texture coordinates are ppmcl's (the bitmap's to_uv mirrors v), so its OBJ
+        // default flip applies only where ppmcl's mesh flips.
+        property(out, "boolean", "flip_tex_coords", s.value("flip_tex_coords", false) ? "true" : "false");
     }
     if (flip) property(out, "boolean", "flip_normals", "true");
     if (s.contains("material")) {

@@ -85,6 +85,23 @@ double checkerboardScale(Plugin& texture) {
     return 2 * m[0][0];
 }
 
+// A bitmap's lookup as ppmcl's image scale: Mitsuba reads the image at to_uv(u, v) with v = 0
+// at its top row, ppmcl with v = 0 at its bottom row, so v's scale changes sign (the shapes
+// carry Mitsuba's own texture coordinates; the 1 of 1 - v vanishes as the image repeats). A
+// to_uv of scales alone, each non-zero; anything else is approximated by its diagonal.
+std::vector<double> bitmapScale(Plugin& texture) {
+    std::optional<XmlTransform> toUv = texture.transform("to_uv");
+    if (!toUv) return {1, -1};
+    const glm::dmat4& m = toUv->matrix;
+    bool scaleOnly = m[0][1] == 0 && m[1][0] == 0 && m[3][0] == 0 && m[3][1] == 0 && m[0][0] != 0 && m[1][1] != 0;
+    if (!scaleOnly) {
+        texture.scene().approximate(texture.at("to_uv"), "a bitmap's to_uv other than a scale of u and v: ppmcl's image textures only scale",
+                                    "its diagonal");
+        return {m[0][0] != 0 ? m[0][0] : 1, m[1][1] != 0 ? -m[1][1] : -1};
+    }
+    return {m[0][0], -m[1][1]};
+}
+
 json texture(Translation& t, pugi::xml_node node) {
     Plugin tex(t.xml, node);
     json out;
@@ -97,14 +114,10 @@ json texture(Translation& t, pugi::xml_node node) {
     } else if (tex.type() == "bitmap") {
         std::optional<std::string> file = tex.string("filename");
         if (!file) t.xml.fail(node, "missing filename");
-        out = {{"texture", *file}};
+        out = {{"texture", *file}, {"scale", bitmapScale(tex)}};
         tex.requireDefault("filter_type", std::string("bilinear"), "bilinear");
         tex.requireDefault("wrap_mode", std::string("repeat"), "repeat");
         tex.requireDefault("raw", false, "sRGB decoding");
-        if (tex.has("to_uv")) {
-            tex.transform("to_uv");
-            t.xml.approximate(tex.at("to_uv"), "a bitmap's to_uv: ppmcl maps an image over the texture coordinates as they are", "no to_uv");
-        }
     } else {
         t.xml.approximate(node, "texture type " + tex.type() + ": ppmcl has checkerboard and bitmap", "grey 0.5");
         tex.finish();

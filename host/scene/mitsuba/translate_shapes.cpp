@@ -62,11 +62,10 @@ void translateShape(Translation& t, pugi::xml_node node) {
         json mesh = {{"type", "mesh"}, {"file", *file}};
         if (shape.has("to_world")) mesh["transform"] = {{"matrix", matrixToJson(toWorld.matrix)}};
         if (std::optional<bool> faceNormals = shape.boolean("face_normals")) mesh["face_normals"] = *faceNormals;
-        // Mitsuba looks images up with v = 0 at their top row, after flipping an OBJ's v by
-        // default (flip_tex_coords) and, as measured with Mitsuba 3.9, not a PLY's; ppmcl's v = 0
-        // is the bottom row, so it flips exactly where Mitsuba does not.
-        bool mitsubaFlips = shape.boolean("flip_tex_coords").value_or(type == "obj");
-        if (!mitsubaFlips) mesh["flip_tex_coords"] = true;
+        // Every shape carries Mitsuba's own texture coordinates (a bitmap's translation turns
+        // its v = 0 at the top row into ppmcl's at the bottom): Mitsuba flips an OBJ's v by
+        // default (flip_tex_coords) and, as measured with Mitsuba 3.9, not a PLY's.
+        if (shape.boolean("flip_tex_coords").value_or(type == "obj")) mesh["flip_tex_coords"] = true;
         if (flip) t.xml.approximate(shape.at("flip_normals"), "flip_normals on a mesh: ppmcl keeps the file's winding", "not flipped");
         shapes.push_back(mesh);
     } else if (type == "sphere") {
