@@ -135,7 +135,7 @@ void Writer::albedo(pugi::xml_node bsdf, const json& albedo, const char* name) {
         // The reader's bitmapScale backwards: Mitsuba's v = 0 is the image's top row.
         glm::dvec2 scale(1);
         if (albedo.contains("scale"))
-            scale = albedo["scale"].is_array() ? glm::dvec2(albedo["scale"][0], albedo["scale"][1]) : glm::dvec2(albedo["scale"].get<double>());
+            scale = albedo["scale"].is_array() ? glm::dvec2(albedo["scale"][0].get<double>(), albedo["scale"][1].get<double>()) : glm::dvec2(albedo["scale"].get<double>());
         pugi::xml_node toUv = texture.append_child("transform");
         toUv.append_attribute("name") = "to_uv";
         pugi::xml_node scaleNode = toUv.append_child("scale");
