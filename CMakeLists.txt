@@ -84,6 +84,7 @@ add_library(ppmcl_core STATIC
   host/render/render_plan.cpp
   host/film/image.cpp
   host/film/metrics.cpp
+  host/film/noise_estimate.cpp
   host/film/tev_protocol.cpp
   host/film/display_server.cpp
   host/util/atomic_file.cpp

@@ -16,6 +16,7 @@
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
+#include "film/noise_estimate.h"
 #include "film/display_server.h"
 #include "film/image.h"
 #include "render/renderer.h"
@@ -105,7 +106,7 @@ int RenderCommand::run() const {
     std::vector<std::string> targets = outputs;
     flags.apply(scene.render);
     // `--time` alone renders for that long: the scene file's photon count would stop it first.
-    if (flags.has("time") && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
+    if ((flags.has("time") || flags.has("halt-noise")) && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
     // What merge needs to match the shares and to weigh them: set before the part takes its share.
     std::map<std::string, std::string> partMetadata;
     if (farmPart) {
@@ -212,8 +213,13 @@ int RenderCommand::run() const {
         Renderer renderer(scene, settings, opencl,
                           !flags.has("work-group") ? WorkGroupRequest::Preferred : WorkGroupRequest::Required);
         renderer.begin();
+        // The noise estimate costs a snapshot, taken only where it is shown or halts, and only
+        // when the photons have grown by the ratio it compares at (NoiseEstimate::wants).
+        NoiseEstimate noise;
+        bool estimating = settings.haltNoise > 0 || terminal;
         while (!renderer.finished() && !stopSignal()) {
             renderer.step(0);
+            if (estimating && noise.wants(renderer.photonsEmitted())) noise.add(renderer.snapshot(), renderer.photonsEmitted());
             if (snapshotInterval > 0 &&
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
                 snapshot(renderer);
@@ -230,12 +236,20 @@ int RenderCommand::run() const {
             uint64_t emitted = renderer.photonsEmitted();
             if (terminal) {
                 double rate = emitted / std::max(1e-9, elapsed);
+                // The ETA to whichever comes first: the photons, the time limit, the noise level.
                 double eta = rate > 0 ? (settings.photons - emitted) / rate : 0;
-                std::fprintf(stderr, "\rphotons %s/%s  %s/s  elapsed %s  ETA %s   ", formatCount(double(emitted)).c_str(),
-                             formatCount(double(settings.photons)).c_str(), formatCount(rate).c_str(), formatSeconds(elapsed).c_str(),
-                             formatSeconds(eta).c_str());
+                if (settings.timeLimitSeconds > 0) eta = std::min(eta, std::max(0.0, settings.timeLimitSeconds - elapsed));
+                if (auto target = noise.photonsToReach(settings.haltNoise); target && rate > 0)
+                    eta = std::min(eta, std::max(0.0, (double(*target) - double(emitted)) / rate));
+                char noiseText[48] = "";
+                if (noise.relMse()) std::snprintf(noiseText, sizeof noiseText, "  noise %.2g", *noise.relMse());
+                std::fprintf(stderr, "\rphotons %s/%s  %s/s  iterations %llu%s  elapsed %s  ETA %s   ",
+                             formatCount(double(emitted)).c_str(), formatCount(double(settings.photons)).c_str(),
+                             formatCount(rate).c_str(), (unsigned long long)renderer.iterations(), noiseText,
+                             formatSeconds(elapsed).c_str(), formatSeconds(eta).c_str());
             }
             if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
+            if (settings.haltNoise > 0 && noise.relMse() && *noise.relMse() < settings.haltNoise) break;
         }
         Image finalImage = renderer.snapshot();
         std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());
@@ -248,9 +262,14 @@ int RenderCommand::run() const {
             std::fprintf(stderr, "%sphotons %s in %s (%s/s)\n", terminal ? "\r" : "", formatCount(stats.photonsEmitted).c_str(),
                          formatSeconds(stats.photonPassSeconds).c_str(), formatCount(stats.photonsPerSecond()).c_str());
         printFigures(stats, total);
+        if (noise.relMse())
+            std::printf("noise estimate:      relMSE %.3g (at %s photons, against the image at half as many or more)\n", *noise.relMse(),
+                        formatCount(double(noise.estimatedAt())).c_str());
         if (!statsJson.empty()) {
             try {
-                writeFileAtomically(statsJson, statsToJson(stats, renderer.settings(), total).dump(2) + "\n");
+                nlohmann::json figures = statsToJson(stats, renderer.settings(), total);
+                if (noise.relMse()) figures["estimated_rel_mse"] = *noise.relMse();
+                writeFileAtomically(statsJson, figures.dump(2) + "\n");
             } catch (const std::exception& e) {
                 failures[statsJson] = e.what();
             }

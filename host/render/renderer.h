@@ -71,6 +71,8 @@ public:
     Image snapshot() const;
     RenderStats stats() const; // reads the HitPoint states back: call per snapshot, not per batch
     uint64_t photonsEmitted() const { return photonsEmitted_; }
+    // SPPM iterations (stochastic eye passes) or, under the fixed eye pass, photon batches.
+    uint64_t iterations() const { return stochastic() ? stats_.eyePasses : stats_.batches; }
     double elapsedSeconds() const { return stats_.eyePassSeconds + stats_.photonPassSeconds; } // eye + photon pass
 
     // The last eye pass's HitPoints, in the kd-tree's order.

@@ -14,6 +14,9 @@ const std::vector<Setting>& renderSettingsTable() {
          "10M", false, [](RenderSettings& s, const SettingValue& v) { s.photons = v.count; }},
         {nullptr, "time", "stop after this long", SettingType::Duration, noCount, noCount, 0, INFINITY, true, true, {},
          "none", false, [](RenderSettings& s, const SettingValue& v) { s.timeLimitSeconds = v.number; }},
+        {nullptr, "halt-noise", "stop once the image's estimated relMSE (without a reference) is below this",
+         SettingType::Number, noCount, noCount, 0, 1, true, false, {}, "none", false,
+         [](RenderSettings& s, const SettingValue& v) { s.haltNoise = v.number; }},
         {"alpha", "alpha", "radius reduction", SettingType::Number, noCount, noCount, 0, 1, true, true, {}, "0.5", true,
          [](RenderSettings& s, const SettingValue& v) { s.alpha = v.number; }},
         // R0^2 must be a normal float, and stay finite: the same length range as the loader's.
