@@ -219,7 +219,9 @@ int RenderCommand::run() const {
         bool estimating = settings.haltNoise > 0 || terminal;
         while (!renderer.finished() && !stopSignal()) {
             renderer.step(0);
-            if (estimating && noise.wants(renderer.photonsEmitted())) noise.add(renderer.snapshot(), renderer.photonsEmitted());
+            // From the fourth batch on: the first ones are the ramp's, at R0, an image too young to say how it converges.
+            if (estimating && renderer.photonsEmitted() >= 4 * renderer.settings().batch && noise.wants(renderer.photonsEmitted()))
+                noise.add(renderer.snapshot(), renderer.photonsEmitted());
             if (snapshotInterval > 0 &&
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
                 snapshot(renderer);

@@ -2,14 +2,15 @@
 //
 // What it measures: how much the image changed since it had M of its N photons,
 //     D = mean over pixels and channels of (I_N - I_M)^2 / (I_N^2 + 0.01),
-// read as a Richardson extrapolation: if the image's error falls as e_N ~ N^-a and the
-// image at M carries the same error grown by (N / M)^a (progressive photon mapping's errors
-// persist: the radius' blur and the flux of the photons so far are shared by I_M and I_N), then
-// I_M - I_N = ((N / M)^a - 1) e_N and relMSE(I_N) = D / ((N / M)^a - 1)^2. The exponent a is
-// measured from how D itself falls over the doublings of the photons so far. It is an
-// estimate of error that is still moving; error that no longer moves (a bias the radius has
-// stopped shrinking) is not in it. How it predicts the true relMSE against ../shared/refs:
-// docs/benchmarks.md, "Halting at a noise level".
+// scaled by 1 / (N / M - 1). For an estimator that averages independent samples,
+// I_N = (M I_M + (N - M) J) / N with J independent of I_M, so E[D] = var(I_N) (N / M - 1):
+// the scaled D is the variance term of docs/benchmarks.md's relMSE, with I_N standing for the
+// reference in the denominator. Progressive photon mapping is not such an average: its error
+// persists from M to N (the radius' blur, the flux so far), so D sees only the part that moved.
+// Measured on sphere and sphere-clear (docs/benchmarks.md, "Halting at a noise level"), the
+// true relMSE is 3 to 6 times the estimate at a few million photons, where bias dominates,
+// and near it or below past 16M; a Richardson reading of D with a fitted decay exponent swung
+// by 30x between scenes and was dropped.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -36,7 +37,7 @@ public:
     // the image has 1.5 times the photons of the first one given.
     std::optional<double> relMse() const { return estimate_; }
     uint64_t estimatedAt() const { return estimatedAt_; }
-    // Photons at which the estimate, falling as N^-2a, reaches `threshold`.
+    // Photons at which the estimate, falling as 1 / N, reaches `threshold`.
     std::optional<uint64_t> photonsToReach(double threshold) const;
 
 private:
@@ -45,12 +46,6 @@ private:
     double nextRatio_ = 1.5;
     std::optional<double> estimate_;
     uint64_t estimatedAt_ = 0;
-    std::vector<std::pair<uint64_t, double>> changes_; // (photons, D per doubling) at each doubling
-    double decay_ = 0.5;                               // a
-    // The measured exponent is held to these: relMSE falling between N^-0.4 and N^-1.6
-    // (progressive photon mapping's falls between N^-alpha and N^-1 for its alpha; a fit
-    // outside is noise).
-    static constexpr double kSlowestDecay = 0.2, kFastestDecay = 0.8;
 };
 
 } // namespace ppmcl
