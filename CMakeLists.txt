@@ -101,6 +101,46 @@ add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devi
                host/cli/gnuplot.cpp host/cli/farm_part.cpp host/cli/merge_command.cpp)
 target_link_libraries(ppmcl PRIVATE ppmcl_core CLI11::CLI11)
 
+# The Python module (python/ppmcl_module.cpp): `import ppmcl` with build/python on PYTHONPATH,
+# or `pip install .` (pyproject.toml). Not under the sanitizers: their runtime would have to be
+# preloaded into the Python interpreter.
+option(PPMCL_PYTHON "Build the Python module if Python and pybind11 are found" ON)
+set(PPMCL_PYTHON_BUILT OFF)
+if(PPMCL_PYTHON AND NOT PPMCL_SANITIZE AND NOT PPMCL_FUZZ)
+  # The module returns numpy arrays, and its tests run pytest: of the interpreters on PATH and
+  # Debian's, the first that has both (else numpy), unless -DPython_EXECUTABLE names one.
+  if(NOT Python_EXECUTABLE)
+    find_program(PPMCL_PATH_PYTHON NAMES python3 NO_CACHE)
+    foreach(wanted "numpy, pytest" "numpy")
+      foreach(candidate ${PPMCL_PATH_PYTHON} /usr/bin/python3)
+        if(NOT Python_EXECUTABLE AND EXISTS ${candidate})
+          execute_process(COMMAND ${candidate} -c "import ${wanted}" RESULT_VARIABLE failed OUTPUT_QUIET ERROR_QUIET)
+          if(NOT failed)
+            set(Python_EXECUTABLE ${candidate})
+          endif()
+        endif()
+      endforeach()
+    endforeach()
+  endif()
+  find_package(Python COMPONENTS Interpreter Development)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    # A shared module links the static libraries: their code must be position-independent.
+    set_target_properties(ppmcl_scene ppmcl_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    pybind11_add_module(ppmcl_python MODULE python/ppmcl_module.cpp)
+    target_link_libraries(ppmcl_python PRIVATE ppmcl_core)
+    set_target_properties(ppmcl_python PROPERTIES OUTPUT_NAME ppmcl LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+    if(SKBUILD)
+      install(TARGETS ppmcl_python LIBRARY DESTINATION .)
+    endif()
+    set(PPMCL_PYTHON_BUILT ON)
+  else()
+    message(STATUS "ppmcl: the Python module is not built: it needs Python 3 with its headers, numpy and pybind11 "
+                   "(Debian: apt-get install python3-dev python3-numpy pybind11-dev)")
+  endif()
+endif()
+
 if(PPMCL_FUZZ)
   add_executable(fuzz_scene_loader tests/fuzz/fuzz_scene_loader.cpp)
   target_link_libraries(fuzz_scene_loader PRIVATE ppmcl_scene)

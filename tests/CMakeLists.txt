@@ -61,3 +61,17 @@ ppmcl_test(test_display_server test_display_server.cpp)
 add_dependencies(test_display_server ppmcl)
 ppmcl_test(test_farm_parts test_farm_parts.cpp ${CMAKE_SOURCE_DIR}/host/cli/farm_part.cpp)
 add_dependencies(test_farm_parts ppmcl)
+
+# The Python module's pytest suite, against build/ppmcl. Where the module could not be built
+# (no pybind11 or Python headers), a test that fails says so: a missing module is no pass.
+# -DPPMCL_PYTHON=OFF leaves both out.
+if(PPMCL_PYTHON_BUILT)
+  add_test(NAME python_module
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_module PROPERTIES
+    ENVIRONMENT "${PPMCL_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;PPMCL_BINARY=$<TARGET_FILE:ppmcl>"
+    LABELS unit)
+elseif(PPMCL_PYTHON AND NOT PPMCL_SANITIZE AND NOT PPMCL_FUZZ)
+  add_test(NAME python_module COMMAND sh -c "echo 'the Python module was not built: install python3-dev python3-numpy pybind11-dev (tools/install-dependencies.sh) and reconfigure'; exit 1")
+  set_tests_properties(python_module PROPERTIES LABELS unit)
+endif()

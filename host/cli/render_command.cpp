@@ -197,11 +197,7 @@ int RenderCommand::run() const {
     int status = withOpenCl([&]() -> int {
         OpenClContext opencl(device);
         if (!flags.has("batch") && !flags.has("work-group")) {
-            if (auto tuned = loadTuning(opencl.description().name)) {
-                // A stochastic eye pass keeps its batch: an iteration's photons balance its eye
-                // pass, which the tuner's photon throughput does not see.
-                if (settings.eye == EyeMode::Fixed) settings.batch = tuned->batch;
-                settings.workGroupSize = tuned->workGroupSize;
+            if (auto tuned = applyTuning(settings, opencl.description().name)) {
                 if (!quiet && settings.eye == EyeMode::Fixed)
                     std::fprintf(stderr, "batch %s, work-group %d from %s\n", formatCount(double(tuned->batch)).c_str(),
                                  tuned->workGroupSize, tuningCachePath().c_str());

@@ -52,4 +52,14 @@ void saveTuning(const std::string& deviceName, const Tuning& t) {
     writeFileAtomically(path.string(), all.dump(2) + "\n");
 }
 
+std::optional<Tuning> applyTuning(RenderSettings& settings, const std::string& deviceName) {
+    std::optional<Tuning> tuned = loadTuning(deviceName);
+    if (!tuned) return tuned;
+    // A stochastic eye pass keeps its batch: an iteration's photons balance its eye pass,
+    // which the tuner's photon throughput does not see.
+    if (settings.eye == EyeMode::Fixed) settings.batch = tuned->batch;
+    settings.workGroupSize = tuned->workGroupSize;
+    return tuned;
+}
+
 } // namespace ppmcl

@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "scene/scene.h"
+
 namespace ppmcl {
 
 struct Tuning {
@@ -16,6 +18,9 @@ struct Tuning {
 
 std::string tuningCachePath();
 std::optional<Tuning> loadTuning(const std::string& deviceName);
+// What render does where neither --batch nor --work-group is given: the device's tuned
+// work-group size and, for the fixed eye pass, its tuned batch. Returns the tuning applied.
+std::optional<Tuning> applyTuning(RenderSettings& settings, const std::string& deviceName);
 // Replaces the file whole or not at all, keeping other devices' entries; throws OutputError.
 void saveTuning(const std::string& deviceName, const Tuning& tuning);
 
