@@ -5,6 +5,7 @@
 import json
 import os
 import subprocess
+import sys
 
 # On several PoCL threads photons win their compare-exchanges in a varying order, and so the
 # float sums differ between runs; one thread makes two renders comparable value for value.
@@ -165,3 +166,27 @@ def test_a_missing_device_raises_the_cli_message(tmp_path):
         ppmcl.Renderer(ppmcl.Scene.load(str(path)), device="no such device")
     assert str(raised.value).rstrip("\n") == message
     assert "the devices are:" in message
+
+
+# An unusable PoCL cache costs only speed, as in the CLI: the same warning, then a render.
+# In a fresh interpreter: the cache directories are prepared once per process.
+def test_an_unusable_kernel_cache_warns_as_the_cli_does(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    environment = dict(os.environ, POCL_CACHE_DIR=str(blocker / "cache"))
+    path = write_scene(tmp_path, glass_scene())
+    rendered = subprocess.run([os.environ["PPMCL_BINARY"], "render", str(path), "--photons", "1000", "--quiet",
+                               "-o", str(tmp_path / "out.exr")], capture_output=True, text=True, env=environment, timeout=300)
+    assert rendered.returncode == 0, rendered.stderr
+    warning = [line for line in rendered.stderr.splitlines() if "kernel cache" in line]
+    assert len(warning) == 1 and str(blocker) in warning[0]
+    script = ("import sys, ppmcl\n"
+              "r = ppmcl.Renderer(ppmcl.Scene.load(sys.argv[1]), photons=1000)\n"
+              "print(r.run())\n")
+    module = subprocess.run([sys.executable, "-c", script, str(path)], capture_output=True, text=True,
+                            env=environment, timeout=300)
+    assert module.returncode == 0, module.stderr
+    assert module.stdout.strip() == "1000"
+    # The temporary directory's name differs per process.
+    assert [line.split("; using")[0] for line in module.stderr.splitlines() if "kernel cache" in line] == \
+           [warning[0].split("; using")[0]]
