@@ -110,7 +110,7 @@ if(PPMCL_PYTHON AND NOT PPMCL_SANITIZE AND NOT PPMCL_FUZZ)
   # The module returns numpy arrays, and its tests run pytest: of the interpreters on PATH and
   # Debian's, the first that has both (else numpy), unless -DPython_EXECUTABLE names one.
   if(NOT Python_EXECUTABLE)
-    find_program(PPMCL_PATH_PYTHON NAMES python3 NO_CACHE)
+    find_program(PPMCL_PATH_PYTHON NAMES python3)
     foreach(wanted "numpy, pytest" "numpy")
       foreach(candidate ${PPMCL_PATH_PYTHON} /usr/bin/python3)
         if(NOT Python_EXECUTABLE AND EXISTS ${candidate})
