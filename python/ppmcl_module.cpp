@@ -117,16 +117,20 @@ public:
         for (const auto& [key, value] : keywords) {
             std::string keyword = key.cast<std::string>();
             if (value.is_none()) continue; // as if not given: the scene's value
+            if (keyword == "aov") { // render --aov's list: the layers aovs() returns
+                if (!py::isinstance<py::str>(value)) throw UsageError("aov: expected a str such as \"albedo,normal\"");
+                settings.auxiliaryImages = parseAuxiliaryImages("aov", value.cast<std::string>());
+                continue;
+            }
             const Setting* setting = findSettingByKeyword(keyword);
             if (!setting) throw UsageError(keyword + ": not a render setting; expected one of " + keywordList());
             setting->apply(settings, checkedValue(*setting, keyword, value));
             batchGiven |= keyword == "batch";
             workGroupGiven |= keyword == "work_group";
         }
-        // As render: `time` alone renders for that long, not until the scene's photon count.
-        if (keywords.contains("time") && !keywords["time"].is_none() &&
-            !(keywords.contains("photons") && !keywords["photons"].is_none()))
-            settings.photons = uint64_t(1) << 50;
+        // As render: `time` or `halt_noise` alone renders until it stops it, not until the scene's photon count.
+        auto given = [&](const char* keyword) { return keywords.contains(keyword) && !keywords[keyword].is_none(); };
+        if ((given("time") || given("halt_noise")) && !given("photons")) settings.photons = uint64_t(1) << 50;
         std::string selector = device.is_none() ? "" : py::str(device).cast<std::string>();
         py::gil_scoped_release unlocked;
         opencl_ = std::make_unique<OpenClContext>(selector);
@@ -150,9 +154,16 @@ public:
             emitted += step(0);
             if (PyErr_CheckSignals() != 0) throw py::error_already_set();
             if (limit > 0 && renderer_->elapsedSeconds() >= limit) break;
+            if (renderer_->settings().haltNoise > 0) {
+                observeNoise(*renderer_, noise_);
+                if (reachedHaltNoise(*renderer_, noise_)) break;
+            }
         }
         return emitted;
     }
+
+    // The estimated relMSE that halt_noise stops at (None before run() has made one).
+    std::optional<double> estimatedRelMse() const { return noise_.relMse(); }
 
     const Renderer& renderer() const { return *renderer_; }
     const OpenClContext& opencl() const { return *opencl_; }
@@ -161,6 +172,7 @@ private:
     Scene scene_;
     std::unique_ptr<OpenClContext> opencl_;
     std::unique_ptr<Renderer> renderer_;
+    NoiseEstimate noise_;
 };
 
 py::array_t<float> toArray(const Image& image) {
@@ -252,6 +264,21 @@ PYBIND11_MODULE(ppmcl, m) {
         .def("run", &PythonRenderer::run, "Steps until the photon count or the time limit; returns the photons emitted")
         .def("snapshot", [](const PythonRenderer& r) { return toArray(r.renderer().snapshot()); },
              "The current estimate: linear RGB, float32, shape (height, width, 3), row 0 at the top")
+        .def(
+            "aovs",
+            [](const PythonRenderer& r) {
+                Image image = r.renderer().snapshot();
+                py::dict layers;
+                for (const ImageLayer& layer : image.layers) {
+                    py::array_t<float> array({size_t(image.height), size_t(image.width), layer.channels.size()});
+                    std::memcpy(array.mutable_data(), layer.values.data(), layer.values.size() * sizeof(float));
+                    layers[py::str(layer.name)] = array;
+                }
+                return layers;
+            },
+            "The auxiliary images asked for with aov=\"albedo,normal,depth\": a dict of float32 arrays (H, W, C)")
+        .def_property_readonly("estimated_rel_mse", &PythonRenderer::estimatedRelMse,
+                               "run()'s reference-free relMSE estimate (halt_noise), or None")
         .def("stats", [](const PythonRenderer& r) { return statsDict(r.renderer().stats()); },
              "Timings and counts (reads the HitPoints back: call per snapshot, not per step)")
         .def_property_readonly("photons_emitted", [](const PythonRenderer& r) { return r.renderer().photonsEmitted(); })

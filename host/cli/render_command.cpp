@@ -82,22 +82,6 @@ void printFigures(const RenderStats& stats, double total) {
     std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
 }
 
-// --aov albedo,normal,depth: AUXILIARY_* bits.
-unsigned parseAuxiliaryImages(const std::string& text) {
-    unsigned bits = 0;
-    size_t start = 0;
-    for (;;) {
-        size_t comma = text.find(',', start);
-        std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-        if (item == "albedo") bits |= AUXILIARY_ALBEDO;
-        else if (item == "normal") bits |= AUXILIARY_NORMAL;
-        else if (item == "depth") bits |= AUXILIARY_DEPTH;
-        else throw UsageError("--aov: expected albedo, normal or depth, or a comma-separated list of them, got \"" + item + "\"");
-        if (comma == std::string::npos) return bits;
-        start = comma + 1;
-    }
-}
-
 int RenderCommand::run() const {
     auto started = std::chrono::steady_clock::now();
     std::optional<FarmPart> farmPart;
@@ -131,7 +115,7 @@ int RenderCommand::run() const {
         outputFiles.push_back({"-o", target});
     }
     if (!aov.empty()) {
-        scene.render.auxiliaryImages = parseAuxiliaryImages(aov);
+        scene.render.auxiliaryImages = parseAuxiliaryImages("--aov", aov);
         if (std::none_of(targets.begin(), targets.end(), [](const std::string& t) { return std::filesystem::path(t).extension() == ".exr"; }))
             throw UsageError("--aov: the layers go into EXR files; give an output ending in .exr (-o out.exr)");
     }
@@ -215,9 +199,7 @@ int RenderCommand::run() const {
         bool estimating = settings.haltNoise > 0 || terminal;
         while (!renderer.finished() && !stopSignal()) {
             renderer.step(0);
-            // From the fourth batch on: the first ones are the ramp's, at R0, an image too young to say how it converges.
-            if (estimating && renderer.photonsEmitted() >= 4 * renderer.settings().batch && noise.wants(renderer.photonsEmitted()))
-                noise.add(renderer.snapshot(), renderer.photonsEmitted());
+            if (estimating) observeNoise(renderer, noise);
             if (snapshotInterval > 0 &&
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
                 snapshot(renderer);
@@ -247,7 +229,7 @@ int RenderCommand::run() const {
                              formatSeconds(elapsed).c_str(), formatSeconds(eta).c_str());
             }
             if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
-            if (settings.haltNoise > 0 && noise.relMse() && *noise.relMse() < settings.haltNoise) break;
+            if (reachedHaltNoise(renderer, noise)) break;
         }
         Image finalImage = renderer.snapshot();
         std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());

@@ -480,4 +480,14 @@ RenderStats Renderer::stats() const {
     return stats;
 }
 
+void observeNoise(const Renderer& renderer, NoiseEstimate& noise) {
+    uint64_t photons = renderer.photonsEmitted();
+    if (photons >= 4 * renderer.settings().batch && noise.wants(photons)) noise.add(renderer.snapshot(), photons);
+}
+
+bool reachedHaltNoise(const Renderer& renderer, const NoiseEstimate& noise) {
+    double threshold = renderer.settings().haltNoise;
+    return threshold > 0 && noise.relMse() && *noise.relMse() < threshold;
+}
+
 } // namespace ppmcl

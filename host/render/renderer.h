@@ -14,6 +14,7 @@
 #include "device/kernel_launch.h"
 #include "device/opencl_context.h"
 #include "film/image.h"
+#include "film/noise_estimate.h"
 #include "render/radius_schedule.h"
 #include "render/reachability.h"
 #include "render/render_plan.h"
@@ -135,5 +136,12 @@ private:
     uint64_t photonsEmitted_ = 0;
     RenderStats stats_;
 };
+
+// --halt-noise's estimate (film/noise_estimate.h), fed as `render` and the Python module feed
+// it: from the fourth batch on (the first are the ramp's, at R0, too young to say how the
+// image converges), a snapshot whenever the estimate wants one.
+void observeNoise(const Renderer& renderer, NoiseEstimate& noise);
+// Whether the render's halt-noise threshold is set and the estimate is below it.
+bool reachedHaltNoise(const Renderer& renderer, const NoiseEstimate& noise);
 
 } // namespace ppmcl

@@ -197,4 +197,19 @@ std::string settingsMarkdownRows() {
     return rows;
 }
 
+unsigned parseAuxiliaryImages(const std::string& name, const std::string& text) {
+    unsigned bits = 0;
+    size_t start = 0;
+    for (;;) {
+        size_t comma = text.find(',', start);
+        std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (item == "albedo") bits |= AUXILIARY_ALBEDO;
+        else if (item == "normal") bits |= AUXILIARY_NORMAL;
+        else if (item == "depth") bits |= AUXILIARY_DEPTH;
+        else throw UsageError(name + ": expected albedo, normal or depth, or a comma-separated list of them, got \"" + item + "\"");
+        if (comma == std::string::npos) return bits;
+        start = comma + 1;
+    }
+}
+
 } // namespace ppmcl

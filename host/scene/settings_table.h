@@ -42,6 +42,10 @@ struct Setting {
 };
 
 const std::vector<Setting>& renderSettingsTable();
+
+// "albedo,normal,depth" (render --aov, the Python module's aov=): AUXILIARY_* bits (scene.h).
+// Throws UsageError beginning with `name` for an empty list or an unknown item.
+unsigned parseAuxiliaryImages(const std::string& name, const std::string& text);
 const Setting* findSettingByKey(const std::string& key);
 const Setting* findSettingByFlag(const std::string& flag);
 

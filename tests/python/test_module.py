@@ -190,3 +190,27 @@ def test_an_unusable_kernel_cache_warns_as_the_cli_does(tmp_path):
     # The temporary directory's name differs per process.
     assert [line.split("; using")[0] for line in module.stderr.splitlines() if "kernel cache" in line] == \
            [warning[0].split("; using")[0]]
+
+
+def test_aov_layers_are_arrays_of_the_camera_size():
+    renderer = ppmcl.Renderer(ppmcl.Scene.from_dict(glass_scene()), photons=4000, aov="albedo,normal,depth")
+    renderer.run()
+    layers = renderer.aovs()
+    assert sorted(layers) == ["albedo", "depth", "normal"]
+    assert layers["albedo"].shape == (HEIGHT, WIDTH, 3) and layers["depth"].shape == (HEIGHT, WIDTH, 1)
+    # The floor seen directly at the bottom row: its albedo, normal +y.
+    assert numpy.allclose(layers["albedo"][-1, 0], [0.75, 0.75, 0.75], atol=1e-4)
+    assert numpy.allclose(layers["normal"][-1, 0], [0, 1, 0], atol=1e-3)
+    assert ppmcl.Renderer(ppmcl.Scene.from_dict(glass_scene()), photons=100).aovs() == {}
+    with pytest.raises(ppmcl.UsageError, match='aov: expected albedo, normal or depth.*"shine"'):
+        ppmcl.Renderer(ppmcl.Scene.from_dict(glass_scene()), aov="albedo,shine")
+
+
+def test_halt_noise_stops_run_at_its_estimate():
+    scene = glass_scene()
+    del scene["render"]["photons"]  # halt_noise alone: no photon count stops it first
+    renderer = ppmcl.Renderer(ppmcl.Scene.from_dict(scene), halt_noise=0.05)
+    renderer.run()
+    assert renderer.estimated_rel_mse is not None and renderer.estimated_rel_mse < 0.05
+    assert renderer.photons_emitted < 2**40
+    assert ppmcl.Renderer(ppmcl.Scene.from_dict(glass_scene()), photons=100).estimated_rel_mse is None
