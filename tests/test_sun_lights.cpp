@@ -54,8 +54,11 @@ TEST(SunLights, LoaderGivesTheConeAndTheGrownDisc) {
 // Every floor point sees the whole sun: E cos phi, whichever way the light reaches it.
 TEST(SunLights, ShadowRaysAndPhotonsGiveTheIrradianceOfTheDisc) {
     const double expected = 0.5 / M_PI * 3 * kCosine;
+    // A 30-degree sun (1 - cos of its half-angle 0.034): weighing its shadow rays by their
+    // cosine to the axis, as its photons are, would take 1.7 % off E, far beyond the 0.2 %
+    // allowed. The whole disc stays above the floor's horizon, so E cos is exact for it too.
     for (const char* direct : {"rays", "photons"}) {
-        Scene scene = parseScene(sunScene(10, direct, std::string(direct) == "rays" ? "fixed" : "stochastic").dump(), "sun.json");
+        Scene scene = parseScene(sunScene(30, direct, std::string(direct) == "rays" ? "fixed" : "stochastic").dump(), "sun.json");
         Image image = renderToEnd(scene);
         double sum = 0, worst = 0;
         for (int y = 0; y < 32; ++y)
@@ -67,7 +70,8 @@ TEST(SunLights, ShadowRaysAndPhotonsGiveTheIrradianceOfTheDisc) {
         std::printf("sun, direct %s: mean %.4f of E cos / pi x albedo, worst pixel %.4f off\n", direct, mean, worst);
         EXPECT_NEAR(mean, 1, std::string(direct) == "rays" ? 0.002 : 0.02) << direct;
         if (std::string(direct) == "rays") {
-            EXPECT_LT(worst, 0.05) << "a few shadow samples per pixel";
+            // A few shadow samples per pixel, each at its own cosine across the 30-degree disc.
+            EXPECT_LT(worst, 0.15) << "a few shadow samples per pixel";
         }
     }
 }
