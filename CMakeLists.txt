@@ -48,6 +48,7 @@ add_library(ppmcl_scene STATIC
   host/scene/emission_guide.cpp
   host/scene/scene.cpp
   host/scene/scene_loader.cpp
+  host/scene/scene_bytes.cpp
   host/scene/shape_loader.cpp
   host/scene/instances.cpp
   host/scene/light_loader.cpp
@@ -81,6 +82,7 @@ add_library(ppmcl_core STATIC
   host/render/radius_schedule.cpp
   host/render/reachability.cpp
   host/render/renderer.cpp
+  host/render/replicas.cpp
   host/render/render_plan.cpp
   host/film/image.cpp
   host/film/metrics.cpp
@@ -95,6 +97,28 @@ target_compile_definitions(ppmcl_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
                            CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(ppmcl_core PUBLIC ppmcl_scene OpenCL::OpenCL ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY}
                       Threads::Threads)
+
+# Renders over several processes and machines (mpirun, srun): AUTO builds it where Debian's
+# Open MPI (libopenmpi-dev) is found, ON insists, OFF leaves it out (a single process then).
+set(PPMCL_MPI AUTO CACHE STRING "MPI for distributed renders: AUTO (if found), ON or OFF")
+set(PPMCL_MPI_BUILT OFF)
+if(NOT PPMCL_MPI STREQUAL "OFF")
+  if(PPMCL_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS CXX)
+  else()
+    find_package(MPI QUIET COMPONENTS CXX)
+  endif()
+  if(MPI_CXX_FOUND)
+    set(PPMCL_MPI_BUILT ON)
+  endif()
+endif()
+if(PPMCL_MPI_BUILT)
+  target_sources(ppmcl_core PRIVATE host/distributed/mpi_exchange.cpp)
+  target_link_libraries(ppmcl_core PRIVATE MPI::MPI_CXX)
+else()
+  target_sources(ppmcl_core PRIVATE host/distributed/no_mpi.cpp)
+endif()
+message(STATUS "ppmcl: MPI ${PPMCL_MPI_BUILT}")
 
 add_executable(ppmcl host/cli/main.cpp host/cli/render_command.cpp host/cli/devices_command.cpp
                host/cli/info_command.cpp host/cli/compare_command.cpp host/cli/commands.cpp

@@ -26,14 +26,15 @@ struct Finished {
 // under the test's temporary directory.
 class PpmclProcess {
 public:
-    PpmclProcess(const std::string& arguments, const std::string& environment = "") {
+    // launcher: what starts ppmcl, such as "mpirun -n 2" (empty: ppmcl itself).
+    PpmclProcess(const std::string& arguments, const std::string& environment = "", const std::string& launcher = "") {
         std::string defaults;
         if (environment.find("XDG_CACHE_HOME") == std::string::npos)
             defaults += "XDG_CACHE_HOME=" + testCacheDirectory() + " ";
         if (!std::getenv("POCL_CACHE_DIR") && environment.find("POCL_CACHE_DIR") == std::string::npos)
             defaults += "POCL_CACHE_DIR=" + ::testing::TempDir() + "/ppmcl-pocl-cache ";
         // The caller's "-u NAME" must come before any assignment, so the defaults follow it.
-        std::string command = "exec env " + environment + " " + defaults + PPMCL_BINARY + " " + arguments;
+        std::string command = "exec env " + environment + " " + defaults + launcher + " " + PPMCL_BINARY + " " + arguments;
         int channel[2];
         if (pipe(channel) != 0) return;
         pid_ = fork();
@@ -70,6 +71,7 @@ public:
         }
     }
     void signal(int number) { kill(pid_, number); }
+    pid_t pid() const { return pid_; }
     // Reads the rest of the output and waits for the process to end.
     Finished finish() {
         while (readMore()) {

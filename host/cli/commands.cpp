@@ -68,9 +68,14 @@ CLI::Validator nonEmpty(const std::string& expected) {
         "", "non-empty");
 }
 
-void addDeviceOption(CLI::App* command, std::string& device) {
-    command->add_option("--device", device, "OpenCL device: index from `ppmcl devices`, or part of its name")
-        ->check(nonEmpty("an index from `ppmcl devices` or part of a device name"));
+void addDeviceOption(CLI::App* command, std::string& device, bool several) {
+    if (several)
+        command->add_option("--device", device, "OpenCL device(s): an index from `ppmcl devices` or part of a name; "
+                                                "several as 0,2 or all, which share every batch")
+            ->check(nonEmpty("an index from `ppmcl devices`, part of a device name, a list such as 0,2, or all"));
+    else
+        command->add_option("--device", device, "OpenCL device: index from `ppmcl devices`, or part of its name")
+            ->check(nonEmpty("an index from `ppmcl devices` or part of a device name"));
 }
 
 } // namespace ppmcl

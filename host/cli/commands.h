@@ -26,7 +26,8 @@ int withOpenCl(const std::function<int()>& body);
 // Refuses an empty value ("--device ''") at parse time, naming the flag and `expected`.
 CLI::Validator nonEmpty(const std::string& expected);
 // --device, as every command that opens one takes it.
-void addDeviceOption(CLI::App* command, std::string& device);
+// several: the command (render) takes a list of devices or "all" (resolveDeviceList).
+void addDeviceOption(CLI::App* command, std::string& device, bool several = false);
 
 // Wraps what reading or checking a file the user named throws (std::runtime_error or an
 // OutputError naming the file) as a UsageError: bad input, exit 2, rather than an internal

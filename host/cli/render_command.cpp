@@ -16,10 +16,12 @@
 #include "cli/render_flags.h"
 #include "cli/units.h"
 #include "device/tuning_cache.h"
+#include "distributed/distributed.h"
 #include "film/noise_estimate.h"
 #include "film/display_server.h"
 #include "film/image.h"
 #include "render/renderer.h"
+#include "scene/scene_bytes.h"
 #include "scene/scene_loader.h"
 #include "util/atomic_file.h"
 
@@ -35,7 +37,12 @@ struct RenderCommand {
     bool quiet = false;
 
     int run() const;
+    // exchange: the other processes of a distributed render (nullptr: this one alone).
+    int render(BatchExchange* exchange) const;
 };
+
+// What the processes of a distributed render agree on after every batch: the largest wish.
+enum StopWish { KeepGoing = 0, Halt = 1 /* rank 0's time limit or noise level */, StopBySignal = 2 };
 
 std::string formatSeconds(double s) {
     char buffer[32];
@@ -60,6 +67,10 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
             {"eye_trace_seconds", stats.eyeTraceSeconds},
             {"eye_tree_seconds", stats.treeSeconds},
             {"eye_direct_seconds", stats.directSeconds},
+            {"devices", stats.devices},
+            {"processes", stats.processes},
+            {"merge_seconds", stats.mergeSeconds},
+            {"bytes_exchanged", stats.bytesExchanged},
             {"settings",
              {{"alpha", s.alpha}, {"initial_radius", describeInitialRadius(s)}, {"eye", toString(s.eye)}, {"batch", s.batch}, {"seed", s.seed},
               {"first_photon", s.firstPhoton}, {"first_sample", s.firstSample}, {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
@@ -80,61 +91,102 @@ void printFigures(const RenderStats& stats, double total) {
     std::printf("max photons at one:  %llu\n", (unsigned long long)stats.maxPhotonsAtHitPoint);
     std::printf("photons emitted:     %llu\n", (unsigned long long)stats.photonsEmitted);
     std::printf("photons/s:           %.0f\n", stats.photonsPerSecond());
+    if (stats.devices > 1 || stats.processes > 1)
+        std::printf("batch sums merged:   %.3f s (%d device(s) here, %d process(es), %.1f MB exchanged by this one)\n",
+                    stats.mergeSeconds, stats.devices, stats.processes, double(stats.bytesExchanged) / 1e6);
+}
+
+// The devices this process renders on: --device (else $PPMCL_DEVICE) or, for a process of
+// a distributed render given neither, the one its rank on this machine picks (0, 1, ... in
+// turn), so the processes of one machine share its devices.
+std::vector<std::string> devicesOfThisProcess(const std::string& requested, const BatchExchange* exchange) {
+    if (exchange && requested.empty() && !std::getenv("PPMCL_DEVICE")) {
+        std::vector<DeviceDescription> all = listDevices();
+        return {std::to_string(all[size_t(exchange->nodeRank()) % all.size()].index)};
+    }
+    return resolveDeviceList(requested);
 }
 
 int RenderCommand::run() const {
+    std::unique_ptr<BatchExchange> distributed = joinDistributedRun();
+    if (!distributed || distributed->size() == 1) return render(nullptr);
+    int status;
+    try {
+        status = render(distributed.get());
+    } catch (...) {
+        status = reportFailure();
+    }
+    // A process that failed ends the others, which would wait for it at the next batch; rank 0's
+    // last snapshot stays as it was written (atomically).
+    if (status != ExitOk && status != ExitInterrupted && status != ExitCannotWrite) {
+        std::fprintf(stderr, "ppmcl: process %d of %d failed (exit %d); ending the render\n", distributed->rank(),
+                     distributed->size(), status);
+        distributed->abort(status);
+    }
+    return status;
+}
+
+int RenderCommand::render(BatchExchange* exchange) const {
     auto started = std::chrono::steady_clock::now();
+    // Rank 0 reads the scene, checks the outputs, writes the images and shows progress; the
+    // other processes receive the scene and trace their shares.
+    bool root = !exchange || exchange->isRoot();
     std::optional<FarmPart> farmPart;
     if (!part.empty()) farmPart = parseFarmPart(part);
-    Scene scene = loadScene(scenePath, flags.sceneOptions());
-    std::vector<std::string> targets = outputs;
-    flags.apply(scene.render);
-    // `--time` alone renders for that long: the scene file's photon count would stop it first.
-    if ((flags.has("time") || flags.has("halt-noise")) && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
-    // What merge needs to match the shares and to weigh them: set before the part takes its share.
+    Scene scene;
+    std::vector<std::string> targets;
     std::map<std::string, std::string> partMetadata;
-    if (farmPart) {
-        partMetadata = {{part_keys::kPart, formatPartList({farmPart->index}, farmPart->count)},
-                        {part_keys::kPhotonsTotal, std::to_string(scene.render.photons)},
-                        {part_keys::kSceneHash, sceneFileHash(scenePath)},
-                        {part_keys::kSeed, std::to_string(scene.render.seed)},
-                        {part_keys::kEstimator, estimatorSettingsText(scene.render)}};
-        applyFarmPart(*farmPart, scene.render);
-    }
-    if (targets.empty()) {
-        std::string stem = std::filesystem::path(scenePath).stem().string();
-        targets = {stem + ".exr", stem + ".png"};
-    }
-    // A part is for `merge`, which reads EXR only (a PNG is clamped 8-bit sRGB).
-    if (farmPart && std::none_of(targets.begin(), targets.end(), isExrPath))
-        throw UsageError("--part: expected an .exr among the outputs (-o), which `ppmcl merge` reads");
-    // Every output is checked before the work, so none is found unwritable after it.
-    std::vector<NamedPath> outputFiles;
-    for (const std::string& target : targets) {
-        asUsageError("-o", [&] { checkOutputPath(target); });
-        outputFiles.push_back({"-o", target});
-    }
-    if (!aov.empty()) {
-        scene.render.auxiliaryImages = parseAuxiliaryImages("--aov", aov);
-        if (std::none_of(targets.begin(), targets.end(), [](const std::string& t) { return std::filesystem::path(t).extension() == ".exr"; }))
-            throw UsageError("--aov: the layers go into EXR files; give an output ending in .exr (-o out.exr)");
-    }
-    if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
-        throw UsageError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
-    if (!statsJson.empty()) {
-        asUsageError("--stats-json", [&] { checkOutputFile(statsJson); });
-        outputFiles.push_back({"--stats-json", statsJson});
-    }
-    asUsageError("", [&] { checkDistinctFiles(outputFiles, {{"the scene", scenePath}}); });
     std::optional<DisplayAddress> displayAddress;
-    if (!displayServer.empty() && !(displayAddress = parseDisplayAddress(displayServer)))
-        throw UsageError("--display-server: expected HOST:PORT such as 127.0.0.1:14158 (a port 1 to 65535, an IPv6 address in "
-                         "brackets: [::1]:14158), got \"" + displayServer + "\"");
+    bool terminal = false;
+    if (root) {
+        scene = loadScene(scenePath, flags.sceneOptions());
+        targets = outputs;
+        flags.apply(scene.render);
+        // `--time` alone renders for that long: the scene file's photon count would stop it first.
+        if ((flags.has("time") || flags.has("halt-noise")) && !flags.has("photons")) scene.render.photons = uint64_t(1) << 50;
+        // What merge needs to match the shares and to weigh them: set before the part takes its share.
+        if (farmPart) {
+            partMetadata = {{part_keys::kPart, formatPartList({farmPart->index}, farmPart->count)},
+                            {part_keys::kPhotonsTotal, std::to_string(scene.render.photons)},
+                            {part_keys::kSceneHash, sceneFileHash(scenePath)},
+                            {part_keys::kSeed, std::to_string(scene.render.seed)},
+                            {part_keys::kEstimator, estimatorSettingsText(scene.render)}};
+            applyFarmPart(*farmPart, scene.render);
+        }
+        if (targets.empty()) {
+            std::string stem = std::filesystem::path(scenePath).stem().string();
+            targets = {stem + ".exr", stem + ".png"};
+        }
+        // A part is for `merge`, which reads EXR only (a PNG is clamped 8-bit sRGB).
+        if (farmPart && std::none_of(targets.begin(), targets.end(), isExrPath))
+            throw UsageError("--part: expected an .exr among the outputs (-o), which `ppmcl merge` reads");
+        // Every output is checked before the work, so none is found unwritable after it.
+        std::vector<NamedPath> outputFiles;
+        for (const std::string& target : targets) {
+            asUsageError("-o", [&] { checkOutputPath(target); });
+            outputFiles.push_back({"-o", target});
+        }
+        if (!aov.empty()) {
+            scene.render.auxiliaryImages = parseAuxiliaryImages("--aov", aov);
+            if (std::none_of(targets.begin(), targets.end(), [](const std::string& t) { return std::filesystem::path(t).extension() == ".exr"; }))
+                throw UsageError("--aov: the layers go into EXR files; give an output ending in .exr (-o out.exr)");
+        }
+        if (!snapshotEvery.empty() && !(parseDuration(snapshotEvery) > 0.0))
+            throw UsageError("--snapshot-every: expected a duration > 0 such as 30s, got \"" + snapshotEvery + "\"");
+        if (!statsJson.empty()) {
+            asUsageError("--stats-json", [&] { checkOutputFile(statsJson); });
+            outputFiles.push_back({"--stats-json", statsJson});
+        }
+        asUsageError("", [&] { checkDistinctFiles(outputFiles, {{"the scene", scenePath}}); });
+        if (!displayServer.empty() && !(displayAddress = parseDisplayAddress(displayServer)))
+            throw UsageError("--display-server: expected HOST:PORT such as 127.0.0.1:14158 (a port 1 to 65535, an IPv6 address in "
+                             "brackets: [::1]:14158), got \"" + displayServer + "\"");
+        terminal = isatty(STDERR_FILENO) && !quiet;
+        if (scene.render.eye == EyeMode::Fixed && (scene.camera.apertureRadius > 0 || scene.camera.filter != FILTER_BOX) && !quiet)
+            std::fprintf(stderr, "ppmcl: note: --eye fixed traces each pixel's centre from the lens centre; camera.filter and "
+                                 "camera.aperture_radius act in the stochastic eye pass only\n");
+    }
     RenderSettings settings = scene.render;
-    bool terminal = isatty(STDERR_FILENO) && !quiet;
-    if (settings.eye == EyeMode::Fixed && (scene.camera.apertureRadius > 0 || scene.camera.filter != FILTER_BOX) && !quiet)
-        std::fprintf(stderr, "ppmcl: note: --eye fixed traces each pixel's centre from the lens centre; camera.filter and "
-                             "camera.aperture_radius act in the stochastic eye pass only\n");
 
     installStopHandler();
     double snapshotInterval = snapshotEvery.empty() ? 0 : *parseDuration(snapshotEvery);
@@ -179,9 +231,13 @@ int RenderCommand::run() const {
             std::fprintf(stderr, "%s%s\n", terminal ? "\n" : "", notice.c_str());
     };
 
+    int decision = KeepGoing;
     int status = withOpenCl([&]() -> int {
-        OpenClContext opencl(device);
-        if (!flags.has("batch") && !flags.has("work-group")) {
+        std::vector<std::unique_ptr<OpenClContext>> devices;
+        for (const std::string& index : devicesOfThisProcess(device, exchange))
+            devices.push_back(std::make_unique<OpenClContext>(index));
+        OpenClContext& opencl = *devices.front();
+        if (root && !flags.has("batch") && !flags.has("work-group")) {
             if (auto tuned = applyTuning(settings, opencl.description().name)) {
                 if (!quiet && settings.eye == EyeMode::Fixed)
                     std::fprintf(stderr, "batch %s, work-group %d from %s\n", formatCount(double(tuned->batch)).c_str(),
@@ -190,15 +246,33 @@ int RenderCommand::run() const {
                     std::fprintf(stderr, "work-group %d from %s\n", tuned->workGroupSize, tuningCachePath().c_str());
             }
         }
+        if (exchange) {
+            // The scene as rank 0 loaded it, with its settings as flags and tuning made them, so
+            // every process renders with the same batch.
+            scene.render = settings;
+            std::vector<unsigned char> bytes;
+            if (root) bytes = sceneToBytes(scene);
+            exchange->broadcast(bytes);
+            if (!root) scene = sceneFromBytes(bytes);
+            settings = scene.render;
+        }
         Renderer renderer(scene, settings, opencl,
                           !flags.has("work-group") ? WorkGroupRequest::Preferred : WorkGroupRequest::Required);
+        for (size_t d = 1; d < devices.size(); ++d) renderer.addDevice(*devices[d]);
+        renderer.setExchange(exchange);
         renderer.begin();
+        auto agree = [&](int wish) { return exchange ? exchange->agree(wish) : wish; };
         // The noise estimate costs a snapshot, taken only where it is shown or halts, and only
         // when the photons have grown by the ratio it compares at (NoiseEstimate::wants).
         NoiseEstimate noise;
-        bool estimating = settings.haltNoise > 0 || terminal;
-        while (!renderer.finished() && !stopSignal()) {
+        bool estimating = root && (settings.haltNoise > 0 || terminal);
+        decision = agree(stopSignal() ? StopBySignal : KeepGoing);
+        while (!renderer.finished() && decision == KeepGoing) {
             renderer.step(0);
+            if (!root) {
+                decision = agree(stopSignal() ? StopBySignal : KeepGoing);
+                continue;
+            }
             if (estimating) observeNoise(renderer, noise);
             if (snapshotInterval > 0 &&
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
@@ -228,9 +302,10 @@ int RenderCommand::run() const {
                              formatCount(rate).c_str(), (unsigned long long)renderer.iterations(), noiseText,
                              formatSeconds(elapsed).c_str(), formatSeconds(eta).c_str());
             }
-            if (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) break;
-            if (reachedHaltNoise(renderer, noise)) break;
+            bool halt = (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) || reachedHaltNoise(renderer, noise);
+            decision = agree(stopSignal() ? StopBySignal : halt ? Halt : KeepGoing);
         }
+        if (!root) return ExitOk;
         Image finalImage = renderer.snapshot();
         std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());
         RenderStats stats = renderer.stats();
@@ -261,11 +336,14 @@ int RenderCommand::run() const {
         for (const auto& [target, failure] : failures) std::fprintf(stderr, "ppmcl: %s\n", failure.c_str());
         return failures.empty() ? ExitOk : ExitCannotWrite;
     });
-    if (stopSignal() && (status == ExitOk || status == ExitCannotWrite))
-        std::fprintf(stderr, "ppmcl: stopped by signal %d; %s\n", stopSignal(),
+    bool interrupted = decision == StopBySignal;
+    if (root && interrupted && (status == ExitOk || status == ExitCannotWrite)) {
+        std::string by = stopSignal() ? "signal " + std::to_string(stopSignal()) : "a signal to another process";
+        std::fprintf(stderr, "ppmcl: stopped by %s; %s\n", by.c_str(),
                      status == ExitOk ? "the images hold the estimate so far" : "the estimate so far was not all written");
+    }
     if (status != ExitOk) return status;
-    return stopSignal() ? ExitInterrupted : ExitOk;
+    return interrupted ? ExitInterrupted : ExitOk;
 }
 
 } // namespace
@@ -277,7 +355,7 @@ void addRenderCommand(CLI::App& app, std::function<int()>& run) {
     sub->add_option("-o,--output", command->outputs, "output image(s): .exr (linear float) or .png (sRGB)")
         ->check(nonEmpty("an image path ending in .exr or .png"));
     command->flags.add(sub);
-    addDeviceOption(sub, command->device);
+    addDeviceOption(sub, command->device, true);
     sub->add_option("--stats-json", command->statsJson, "write the figures as JSON")->check(nonEmpty("a file path"));
     sub->add_flag("--quiet", command->quiet, "no progress line");
     sub->add_option("--aov", command->aov,

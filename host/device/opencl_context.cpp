@@ -117,18 +117,53 @@ static const DeviceDescription& selectDevice(const std::vector<DeviceDescription
                      " or part of a device or platform name; the devices are:" + listForMessage(devices));
 }
 
-OpenClContext::OpenClContext(const std::string& requested) {
-    std::vector<DeviceDescription> devices = listDevices();
+// The selector in force (--device, else $PPMCL_DEVICE) and how a message names it.
+static std::pair<std::string, std::string> effectiveSelector(const std::string& requested) {
     const char* environment = std::getenv("PPMCL_DEVICE");
-    const DeviceDescription* chosen = nullptr;
     if (requested.empty() && environment && !*environment)
         throw UsageError("PPMCL_DEVICE: set but empty; expected an index from `ppmcl devices` or part of a device name "
                          "(unset it for the first device)");
-    if (requested.empty() && environment)
-        chosen = &selectDevice(devices, environment, std::string("PPMCL_DEVICE=") + environment);
-    else
-        chosen = &selectDevice(devices, requested, "--device " + requested);
-    description_ = *chosen;
+    if (requested.empty() && environment) return {environment, std::string("PPMCL_DEVICE=") + environment};
+    return {requested, "--device " + requested};
+}
+
+static bool namesSeveral(const std::string& selector) { return selector == "all" || selector.find(',') != std::string::npos; }
+
+std::vector<std::string> resolveDeviceList(const std::string& requested) {
+    std::vector<DeviceDescription> devices = listDevices();
+    auto [selector, source] = effectiveSelector(requested);
+    std::vector<int> indices;
+    if (selector.empty()) {
+        indices.push_back(devices.front().index);
+    } else if (selector == "all") {
+        for (const auto& d : devices) indices.push_back(d.index);
+    } else {
+        size_t begin = 0;
+        for (;;) {
+            size_t end = selector.find(',', begin);
+            std::string one = selector.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+            if (one.empty())
+                throw UsageError(source + ": expected a comma-separated list of indices or names, got an empty entry");
+            int index = selectDevice(devices, one, source).index;
+            if (std::find(indices.begin(), indices.end(), index) != indices.end())
+                throw UsageError(source + ": device " + std::to_string(index) + " (" + devices[size_t(index)].name +
+                                 ") is named twice; each device takes part once");
+            indices.push_back(index);
+            if (end == std::string::npos) break;
+            begin = end + 1;
+        }
+    }
+    std::vector<std::string> list;
+    for (int index : indices) list.push_back(std::to_string(index));
+    return list;
+}
+
+OpenClContext::OpenClContext(const std::string& requested) {
+    std::vector<DeviceDescription> devices = listDevices();
+    auto [selector, source] = effectiveSelector(requested);
+    if (namesSeveral(selector))
+        throw UsageError(source + ": this command runs on one device; several (a list, or all) are for `ppmcl render`");
+    description_ = selectDevice(devices, selector, source);
     try {
         context_ = cl::Context(description_.device);
         queue_ = cl::CommandQueue(context_, description_.device);

@@ -45,9 +45,14 @@ struct DeviceDescription {
 // Every device of every platform, numbered in enumeration order.
 std::vector<DeviceDescription> listDevices();
 
+// The devices that a --device value (else $PPMCL_DEVICE) names, as indices for OpenClContext:
+// one as OpenClContext takes it, "all", or a comma-separated list such as "0,2".
+std::vector<std::string> resolveDeviceList(const std::string& requested);
+
 class OpenClContext {
 public:
-    // selector: "" (the first device; $PPMCL_DEVICE if set), an index, or part of a name.
+    // selector: "" (the first device; $PPMCL_DEVICE if set), an index, or part of a name;
+    // a list or "all" is refused (resolveDeviceList takes those).
     explicit OpenClContext(const std::string& selector = "");
 
     // Builds kernels/<mainFile> with its includes expanded; throws OpenClError with the log.

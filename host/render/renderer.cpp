@@ -63,7 +63,9 @@ SizedKernel Renderer::makeKernel(const char* name, size_t privateArrayBytes) con
     return sized;
 }
 
-void Renderer::begin() {
+void Renderer::begin() { beginOn(nullptr); }
+
+void Renderer::beginOn(const Renderer* lead) {
     auto start = Clock::now();
     opencl_.setProgramCache(settings_.skips.programCache);
     program_ = opencl_.buildProgram("ppmcl.cl", joinKernelOptions(plan_.kernelOptions));
@@ -77,7 +79,7 @@ void Renderer::begin() {
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
-    bvh_ = buildSceneBvh(scene_);
+    bvh_ = lead ? lead->bvh_ : buildSceneBvh(scene_);
     stats_.bvhSeconds = secondsSince(start);
     reachability_ = std::make_unique<Reachability>(scene_, bvh_);
     sceneBuffers_.primitives = upload("primitives", bvh_.primitives);
@@ -118,14 +120,18 @@ void Renderer::begin() {
             eyeOutput_ = opencl_.createBuffer("the eye pass's HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_WRITE);
             hitPointBuffer_ = opencl_.createBuffer("HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_ONLY);
             eyeSlots_.resize(pixels);
-            stochasticEyePass();
-        } else {
+            if (tracesEyePass()) stochasticEyePass();
+        } else if (tracesEyePass()) {
             fixedEyePass();
             uploadHitPoints();
             // The fixed pass looks through pixel centres; its AOVs are anti-aliased all the same.
             traceAuxiliary(kFixedAuxiliaryIterations);
             if (settings_.direct == DirectLight::Rays)
                 sampleDirectLight(scene_.hasAreaLight() ? settings_.directSamplesPerBatch : 1);
+        }
+        if (!lead) {
+            for (auto& replica : replicas_) replica->beginOn(this);
+            shareEyePass();
         }
     } catch (const std::bad_alloc&) {
         throw OpenClError(hostMemoryShortage(stochastic() ? "the per-pixel statistics and eye pass" : "the eye pass and the HitPoint tree"));
@@ -225,6 +231,10 @@ void Renderer::keepReachable() {
 
 void Renderer::uploadTree() {
     tree_ = buildHitPointTree(hitPoints_);
+    uploadTreeNodes();
+}
+
+void Renderer::uploadTreeNodes() {
     // A stochastic pass builds a tree every iteration: its buffers are kept and only grow.
     if (tree_.nodes.size() > kdNodeCapacity_) {
         kdNodeCapacity_ = tree_.nodes.size();
@@ -243,12 +253,16 @@ void Renderer::uploadHitPoints() {
         states_[i].radius2 = settings_.initialRadius > 0 ? float(settings_.initialRadius * settings_.initialRadius)
                                                          : autoInitialRadius2(hitPoints_[i].normal.w, float(settings_.radiusFootprints));
     }
+    createHitPointBuffers();
+    refitTree();
+}
+
+void Renderer::createHitPointBuffers() {
     hitPointBuffer_ = upload("HitPoints", hitPoints_);
     stateBuffer_ = upload("HitPoint states", states_, CL_MEM_READ_WRITE);
     directSum_ = upload("direct light sums", std::vector<float4>(hitPoints_.size(), float4{0, 0, 0, 0}), CL_MEM_READ_WRITE);
     deviceTotals_ = upload("per-HitPoint totals", std::vector<cl_ulong>(deviceDrains() ? 4 * hitPoints_.size() : 0, 0),
                            CL_MEM_READ_WRITE);
-    refitTree();
 }
 
 int Renderer::pixelOf(size_t state) const { return stochastic() ? int(state) : hitPoints_[state].pixel; }
@@ -298,7 +312,8 @@ uint64_t Renderer::step(uint64_t photons) {
     cl::CommandQueue& queue = opencl_.queue();
     if (eyePassDue_) {
         auto eyeStart = Clock::now();
-        stochasticEyePass();
+        if (tracesEyePass()) stochasticEyePass();
+        shareEyePass();
         stats_.eyePassSeconds += secondsSince(eyeStart);
     }
     eyePassDue_ = stochastic();
@@ -309,41 +324,54 @@ uint64_t Renderer::step(uint64_t photons) {
         // the shadow samples all the remaining batches would have taken.
         if (!stochastic()) {
             uint64_t batches = (settings_.photons - photonsEmitted_ + settings_.batch - 1) / settings_.batch;
-            if (scene_.hasAreaLight()) sampleDirectLight(int(std::min<uint64_t>(batches, 256)) * settings_.directSamplesPerBatch);
+            if (scene_.hasAreaLight() && tracesEyePass()) sampleDirectLight(int(std::min<uint64_t>(batches, 256)) * settings_.directSamplesPerBatch);
             photons = settings_.photons - photonsEmitted_;
         }
     } else if (!hitPoints_.empty()) {
-        PhotonPassParameters parameters{};
-        parameters.schedule = schedule_.tail();
-        parameters.seed = settings_.seed;
-        parameters.firstPhoton = settings_.firstPhoton + photonsEmitted_;
-        parameters.photonCount = cl_uint(photons);
-        parameters.maxDepth = settings_.maxDepth;
-        parameters.lightCount = cl_int(scene_.lights.size());
-        parameters.specularSphereCount = specularSphereCount_;
-        parameters.causticBoost = float(settings_.causticBoost);
-        parameters.kdFirstLeaf = cl_int(tree_.firstLeaf());
-        setKernelArguments(photonKernel_.kernel, sceneBuffers_, emissionCones_, specularSpheres_, hitPointBuffer_, stateBuffer_,
-                           kdNodes_, kdMaxRadius2_, radius2Table_, parameters);
-        enqueueKernel(queue, photonKernel_, photons);
-        // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
-        // (double, or compensated float pairs where the device has no fp64) so 10^9 small
-        // additions keep their digits (PPM-MATH.md, "Where float32 breaks") and nothing is
-        // read back between batches.
-        setKernelArguments(endBatchKernel_.kernel, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
-        enqueueKernel(queue, endBatchKernel_, states_.size());
-        // Without the refit the tree keeps R0 bounds, as the thesis' queries; a stochastic
-        // pass builds its tree anew, refitted.
-        if (settings_.skips.refit && !stochastic()) refitTree();
-        if (settings_.direct == DirectLight::Rays && scene_.hasAreaLight() && !stochastic())
+        uint64_t firstPhoton = settings_.firstPhoton + photonsEmitted_;
+        if (grouped()) tracePhotonShares(firstPhoton, photons);
+        else enqueuePhotons(firstPhoton, photons);
+        enqueueEndBatch();
+        for (auto& replica : replicas_) replica->enqueueEndBatch();
+        if (settings_.direct == DirectLight::Rays && scene_.hasAreaLight() && !stochastic() && tracesEyePass())
             sampleDirectLight(settings_.directSamplesPerBatch);
-        statesStale_ = true;
         queue.finish();
+        for (auto& replica : replicas_) replica->opencl_.queue().finish();
     }
+    for (auto& replica : replicas_) replica->photonsEmitted_ += photons;
     photonsEmitted_ += photons;
     stats_.batches += 1;
     stats_.photonPassSeconds += secondsSince(start);
     return photons;
+}
+
+void Renderer::enqueuePhotons(uint64_t firstPhoton, uint64_t count) {
+    PhotonPassParameters parameters{};
+    parameters.schedule = schedule_.tail();
+    parameters.seed = settings_.seed;
+    parameters.firstPhoton = firstPhoton;
+    parameters.photonCount = cl_uint(count);
+    parameters.maxDepth = settings_.maxDepth;
+    parameters.lightCount = cl_int(scene_.lights.size());
+    parameters.specularSphereCount = specularSphereCount_;
+    parameters.causticBoost = float(settings_.causticBoost);
+    parameters.kdFirstLeaf = cl_int(tree_.firstLeaf());
+    setKernelArguments(photonKernel_.kernel, sceneBuffers_, emissionCones_, specularSpheres_, hitPointBuffer_, stateBuffer_,
+                       kdNodes_, kdMaxRadius2_, radius2Table_, parameters);
+    enqueueKernel(opencl_.queue(), photonKernel_, count);
+}
+
+void Renderer::enqueueEndBatch() {
+    // The per-photon rule's batch sums are drained on the device into per-HitPoint totals
+    // (double, or compensated float pairs where the device has no fp64) so 10^9 small
+    // additions keep their digits (PPM-MATH.md, "Where float32 breaks") and nothing is
+    // read back between batches.
+    setKernelArguments(endBatchKernel_.kernel, stateBuffer_, cl_uint(states_.size()), float(settings_.alpha), deviceTotals_);
+    enqueueKernel(opencl_.queue(), endBatchKernel_, states_.size());
+    // Without the refit the tree keeps R0 bounds, as the thesis' queries; a stochastic
+    // pass builds its tree anew, refitted.
+    if (settings_.skips.refit && !stochastic()) refitTree();
+    statesStale_ = true;
 }
 
 std::string Renderer::hostMemoryShortage(const char* stage) const {
@@ -472,6 +500,9 @@ Image Renderer::estimate() const {
 RenderStats Renderer::stats() const {
     RenderStats stats = stats_;
     stats.photonsEmitted = photonsEmitted_;
+    stats.devices = int(1 + replicas_.size());
+    stats.processes = exchange_ ? exchange_->size() : 1;
+    stats.bytesExchanged = exchange_ ? exchange_->bytesExchanged() : 0;
     refreshStates();
     for (const HitPointState& s : states_) {
         stats.maxPhotonsAtHitPoint = std::max<uint64_t>(stats.maxPhotonsAtHitPoint, s.count);

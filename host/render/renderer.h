@@ -16,6 +16,7 @@
 #include "film/image.h"
 #include "film/noise_estimate.h"
 #include "render/radius_schedule.h"
+#include "render/batch_exchange.h"
 #include "render/reachability.h"
 #include "render/render_plan.h"
 #include "render/scene_buffers.h"
@@ -39,6 +40,11 @@ struct RenderStats {
     uint64_t maxPhotonsAtHitPoint = 0;
     uint64_t photonsAccepted = 0; // sum over HitPoints of photons received
     uint64_t batches = 0;
+    // Several devices or processes: how many, the time spent adding their batch sums (reads,
+    // the exchange, writes), and the bytes this process exchanged with the others.
+    int devices = 1, processes = 1;
+    double mergeSeconds = 0;
+    uint64_t bytesExchanged = 0;
     double photonsPerSecond() const { return photonPassSeconds > 0 ? photonsEmitted / photonPassSeconds : 0; }
 };
 
@@ -54,6 +60,14 @@ class Renderer {
 public:
     Renderer(const Scene& scene, const RenderSettings& settings, OpenClContext& opencl,
              WorkGroupRequest workGroupRequest = WorkGroupRequest::Required);
+
+    // Another device that traces a share of every batch; call before begin(). This renderer,
+    // the lead, traces the eye passes, shadow rays and auxiliary paths and holds the image;
+    // after every batch all devices hold the same statistics (render/replicas.cpp).
+    void addDevice(OpenClContext& opencl);
+    // The other processes of a distributed render; call before begin(). Rank 0's lead traces
+    // the eye passes and holds the image; the others' leads receive its HitPoints.
+    void setExchange(BatchExchange* exchange) { exchange_ = exchange; }
 
     // Compiles the kernels, runs the (first) eye pass and builds the HitPoint tree.
     void begin();
@@ -84,6 +98,17 @@ public:
 
 private:
     Image estimate() const; // snapshot()'s work
+    void beginOn(const Renderer* lead); // begin() of the lead (nullptr) or of a replica of `lead`
+    bool tracesEyePass() const { return !replica_ && (!exchange_ || exchange_->isRoot()); }
+    bool grouped() const { return !replicas_.empty() || exchange_; }
+    void enqueuePhotons(uint64_t firstPhoton, uint64_t count); // tracePhotons over [first, first + count)
+    void enqueueEndBatch();                                    // the shrink or drain, the refit
+    // render/replicas.cpp: the batch split over devices and processes, and what they share.
+    void tracePhotonShares(uint64_t firstPhoton, uint64_t photons);
+    void mergeBatchSums();
+    void shareEyePass();
+    void adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree, const std::vector<HitPointState>& states);
+    void uploadTreeNodes();
     std::string hostMemoryShortage(const char* stage) const;
     SizedKernel makeKernel(const char* name, size_t privateArrayBytes = 0) const;
     EyePassParameters eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints) const;
@@ -92,6 +117,7 @@ private:
     void keepReachable();            // drops HitPoints that no light can reach (Skips::facingAway)
     void uploadTree();               // the kd-tree of hitPoints_ (reordering them), refitted
     void uploadHitPoints();          // the fixed eye pass's: statistics per HitPoint
+    void createHitPointBuffers();    // the fixed eye pass's HitPoints, states_ and their sums, on the device
     int pixelOf(size_t state) const; // the pixel that statistics `state` belong to
     void refitTree();
     void sampleDirectLight(int samples);
@@ -135,6 +161,13 @@ private:
 
     uint64_t photonsEmitted_ = 0;
     RenderStats stats_;
+
+    // Several devices or processes (render/replicas.cpp).
+    std::vector<std::unique_ptr<Renderer>> replicas_;
+    BatchExchange* exchange_ = nullptr;
+    bool replica_ = false;
+    std::vector<double> photonRates_;        // per local device (this one first): photons/s of its last shares
+    std::vector<uint32_t> batchStartCounts_; // per-photon rule: the counts every device started the batch from
 };
 
 // --halt-noise's estimate (film/noise_estimate.h), fed as `render` and the Python module feed
