@@ -11,8 +11,8 @@
 
 __kernel void auxiliaryPass(SCENE_PARAMETERS __global const Camera* camera, __global float4* albedoSum,
                             __global float4* normalDepthSum, AuxiliaryParameters parameters) {
-    int pixel = get_global_id(0);
-    if (pixel >= camera->width * camera->height) return;
+    int pixel = (int)(parameters.firstPixel + get_global_id(0));
+    if (pixel >= (int)parameters.pixelEnd) return;
     SceneView scene = SCENE_VIEW(parameters.lightCount);
     Rng pixelRng = pixelRotations(parameters.seed, pixel);
     float rasterX, rasterY, lensU, lensV;

@@ -93,3 +93,43 @@ __kernel void refitLevel(__global float* kdMaxRadius2, int firstNode, int nodeCo
     int node = firstNode + index;
     kdMaxRadius2[node] = fmax(kdMaxRadius2[2 * node + 1], kdMaxRadius2[2 * node + 2]);
 }
+
+/* Several devices and processes (host/render/replicas.cpp): each statistics' batch sums out to
+ * the host, to be added over all of them, and the sums back in, 16 to 28 bytes a statistics
+ * rather than the 80 of a HitPointState. counts: the per-photon rule's running count (the host
+ * takes off the count the batch began with), the batch rule's batchCount. flux: 3 per
+ * statistics, IEEE doubles as bits where the device sums in double, else floats as bits in
+ * the low half. */
+__kernel void exportBatchSums(__global const HitPointState* states, uint stateCount, __global uint* counts, __global ulong* flux) {
+    uint i = get_global_id(0);
+    if (i >= stateCount) return;
+#ifdef UPDATE_PER_PHOTON
+    counts[i] = states[i].count;
+#else
+    counts[i] = states[i].batchCount;
+#endif
+#ifdef ACCUMULATE_DOUBLE
+    for (int c = 0; c < 3; ++c) flux[3 * i + c] = states[i].batchFluxWide[c];
+#else
+    float4 sum = states[i].batchFlux;
+    flux[3 * i] = as_uint(sum.x);
+    flux[3 * i + 1] = as_uint(sum.y);
+    flux[3 * i + 2] = as_uint(sum.z);
+#endif
+}
+
+__kernel void importBatchSums(__global HitPointState* states, uint stateCount, __global const uint* counts,
+                              __global const ulong* flux) {
+    uint i = get_global_id(0);
+    if (i >= stateCount) return;
+#ifdef UPDATE_PER_PHOTON
+    states[i].count = counts[i];
+#else
+    states[i].batchCount = counts[i];
+#endif
+#ifdef ACCUMULATE_DOUBLE
+    for (int c = 0; c < 3; ++c) states[i].batchFluxWide[c] = flux[3 * i + c];
+#else
+    states[i].batchFlux = (float4)(as_float((uint)flux[3 * i]), as_float((uint)flux[3 * i + 1]), as_float((uint)flux[3 * i + 2]), 0.0f);
+#endif
+}

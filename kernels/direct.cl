@@ -32,7 +32,7 @@ inline float receiverCosine(float3 direction, float3 geometric, float3 shading) 
 
 __kernel void directLight(SCENE_PARAMETERS __global const HitPoint* hitPoints, __global float4* directSum,
                           DirectLightParameters parameters) {
-    uint i = get_global_id(0);
+    uint i = parameters.firstHitPoint + get_global_id(0);
     if (i >= parameters.hitPointCount) return;
     ulong seed = parameters.seed, sampleIndex = parameters.sampleIndex;
     int lightCount = parameters.lightCount;

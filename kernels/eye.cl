@@ -89,8 +89,8 @@ __kernel void eyePass(SCENE_PARAMETERS __global const Camera* camera, __global H
     SceneView scene = SCENE_VIEW(parameters.lightCount);
     ulong seed = parameters.seed;
     uint iteration = parameters.iteration;
-    int pixel = get_global_id(0);
-    if (pixel >= camera->width * camera->height) return;
+    int pixel = (int)(parameters.firstPixel + get_global_id(0));
+    if (pixel >= (int)parameters.pixelEnd) return;
     int x = pixel % camera->width, y = pixel / camera->width;
     /* Pixel width at unit distance: the footprint of an eye path is this times its length. */
     float pixelAngle = 2.0f * length(camera->up.xyz) / camera->height;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <thread>
@@ -66,6 +67,27 @@ double largestDifference(const Image& a, const Image& b) {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+// The auxiliary layers (--aov) of two EXR files, the channels after R, G, B: each pixel's
+// paths are traced by one device or another, so the sums are equal but for rounding.
+void expectSameLayers(const fs::path& a, const fs::path& b, const std::string& what) {
+    auto layers = [](const fs::path& path) {
+        auto input = OIIO::ImageInput::open(path.string());
+        EXPECT_TRUE(input) << path;
+        if (!input) return std::vector<float>{};
+        const OIIO::ImageSpec& spec = input->spec();
+        std::vector<float> all(size_t(spec.width) * spec.height * spec.nchannels), extra;
+        input->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
+        for (size_t i = 0; i < all.size(); ++i)
+            if (int(i % size_t(spec.nchannels)) >= 3) extra.push_back(all[i]);
+        return extra;
+    };
+    std::vector<float> first = layers(a), second = layers(b);
+    ASSERT_EQ(first.size(), second.size()) << what;
+    ASSERT_FALSE(first.empty()) << what << ": no auxiliary layers";
+    for (size_t i = 0; i < first.size(); ++i)
+        ASSERT_NEAR(first[i], second[i], 1e-5 * (1 + std::fabs(first[i]))) << what << ": value " << i;
+}
+
 } // namespace
 
 TEST(SplitByWeight, SharesAddUpAndFollowTheWeights) {
@@ -114,10 +136,11 @@ TEST(SeveralDevices, TheBatchRuleGivesTheOneDeviceImage) {
     fs::path directory = freshDirectory("devices-batch");
     std::string scene = glassScene(directory);
     for (const char* eye : {"stochastic", "fixed"}) {
-        std::string flags = scene + " --update batch --eye " + eye;
+        std::string flags = scene + " --update batch --aov albedo,depth --eye " + eye;
         Image one = render(flags + " --device 0", directory / "one.exr");
         Image two = render(flags + " --device 0,1", directory / "two.exr");
         Image all = render(flags + " --device all", directory / "all.exr");
+        expectSameLayers(directory / "one.exr", directory / "two.exr", eye);
         // Equal within float rounding: the batch sums are added in double before the shrink.
         EXPECT_LT(largestDifference(one, two), 1e-5) << eye;
         EXPECT_LT(largestDifference(one, all), 1e-5) << eye;
@@ -182,7 +205,8 @@ namespace {
 // Open MPI refuses root without these; --oversubscribe lets 2 processes share 2 cores with
 // whatever else runs.
 std::string mpirun(int processes) {
-    return std::string(PPMCL_MPIEXEC) + " --allow-run-as-root --oversubscribe -n " + std::to_string(processes);
+    // --timeout: a hang would fail the test, not stall the suite.
+    return std::string(PPMCL_MPIEXEC) + " --allow-run-as-root --oversubscribe --timeout 120 -n " + std::to_string(processes);
 }
 
 // The pid of the process of `rank` that mpirun `launcher` started (0 while there is none).
@@ -219,9 +243,10 @@ TEST(SeveralProcesses, TwoProcessesGiveTheOneProcessImage) {
     fs::path directory = freshDirectory("mpi-equal");
     std::string scene = glassScene(directory);
     for (const char* eye : {"stochastic", "fixed"}) {
-        std::string flags = scene + " --update batch --eye " + eye;
+        std::string flags = scene + " --update batch --aov albedo,normal --eye " + eye;
         Image one = render(flags, directory / "one.exr", kOneThread);
         Image two = render(flags, directory / "two.exr", kOneThread, mpirun(2));
+        expectSameLayers(directory / "one.exr", directory / "two.exr", eye);
         EXPECT_LT(largestDifference(one, two), 1e-5) << eye;
         EXPECT_LT(compareImages(two, one).relMse, 1e-10) << eye;
     }

@@ -438,13 +438,13 @@ TEST(Kernels, CameraRaysMatchTheHost) {
 TEST(Kernels, StructLayoutsAgreeWithTheHost) {
     cl::Program program = buildUnitTestProgram("");
     cl::Kernel kernel(program, "structSizes");
-    cl::Buffer sizes(context().context(), CL_MEM_WRITE_ONLY, 14 * sizeof(cl_int));
+    cl::Buffer sizes(context().context(), CL_MEM_WRITE_ONLY, 15 * sizeof(cl_int));
     run(kernel, 1, sizes);
-    std::vector<cl_int> device = read<cl_int>(sizes, 14);
+    std::vector<cl_int> device = read<cl_int>(sizes, 15);
     std::vector<size_t> host = {sizeof(Primitive), sizeof(Material), sizeof(Light), sizeof(EmissionCone), sizeof(BvhNode),
                                 sizeof(KdNode), sizeof(HitPoint), sizeof(HitPointState), sizeof(Camera),
                                 sizeof(ScheduleTail), sizeof(EyePassParameters), sizeof(PhotonPassParameters), sizeof(DirectLightParameters),
-                                sizeof(Instance)};
+                                sizeof(Instance), sizeof(AuxiliaryParameters)};
     for (size_t i = 0; i < host.size(); ++i) EXPECT_EQ(size_t(device[i]), host[i]) << "struct " << i;
 
 #define STRUCT_FIELD(type, field) {#type "::" #field, offsetof(type, field)},

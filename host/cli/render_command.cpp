@@ -211,8 +211,8 @@ int RenderCommand::render(BatchExchange* exchange) const {
     // it is reported, a repeat of the same reason counted instead, and the render goes on.
     std::string lastSnapshotFailure;
     int snapshotFailures = 0;
-    auto snapshot = [&](const Renderer& renderer) {
-        for (const auto& [target, failure] : writeAll(renderer.snapshot(), renderer.photonsEmitted())) {
+    auto writeSnapshot = [&](const Image& image, uint64_t photonsEmitted) {
+        for (const auto& [target, failure] : writeAll(image, photonsEmitted)) {
             ++snapshotFailures;
             if (failure == lastSnapshotFailure) continue;
             std::fprintf(stderr, "%sppmcl: snapshot not written, the render goes on: %s\n", terminal ? "\n" : "", failure.c_str());
@@ -269,20 +269,31 @@ int RenderCommand::render(BatchExchange* exchange) const {
         decision = agree(stopSignal() ? StopBySignal : KeepGoing);
         while (!renderer.finished() && decision == KeepGoing) {
             renderer.step(0);
+            // The images this batch wants, as rank 0 decides: taking one is collective where
+            // the processes hold parts of it (Renderer::snapshot), so all take it or none.
+            bool noiseDue = false, snapshotDue = false, displayDue = false;
+            if (root) {
+                auto now = std::chrono::steady_clock::now();
+                noiseDue = estimating && noiseWantsSnapshot(renderer, noise);
+                snapshotDue = snapshotInterval > 0 && std::chrono::duration<double>(now - lastSnapshot).count() >= snapshotInterval;
+                // About once a second, as pbrt-v4 updates tev; a snapshot only when the viewer can take it.
+                displayDue = display && now - lastDisplay >= std::chrono::seconds(1) && display->ready();
+            }
+            if (agree(noiseDue || snapshotDue || displayDue)) {
+                Image image = renderer.snapshot();
+                if (noiseDue) noise.add(image, renderer.photonsEmitted());
+                if (snapshotDue) {
+                    writeSnapshot(image, renderer.photonsEmitted());
+                    lastSnapshot = std::chrono::steady_clock::now();
+                }
+                if (displayDue) {
+                    display->show(std::move(image));
+                    lastDisplay = std::chrono::steady_clock::now();
+                }
+            }
             if (!root) {
                 decision = agree(stopSignal() ? StopBySignal : KeepGoing);
                 continue;
-            }
-            if (estimating) observeNoise(renderer, noise);
-            if (snapshotInterval > 0 &&
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - lastSnapshot).count() >= snapshotInterval) {
-                snapshot(renderer);
-                lastSnapshot = std::chrono::steady_clock::now();
-            }
-            // About once a second, as pbrt-v4 updates tev; a snapshot only when the viewer can take it.
-            if (display && std::chrono::steady_clock::now() - lastDisplay >= std::chrono::seconds(1) && display->ready()) {
-                display->show(renderer.snapshot());
-                lastDisplay = std::chrono::steady_clock::now();
             }
             printDisplayNotices();
             // Progress from the host's own counters: stats() would read the HitPoints back.
@@ -305,8 +316,8 @@ int RenderCommand::render(BatchExchange* exchange) const {
             bool halt = (settings.timeLimitSeconds > 0 && elapsed >= settings.timeLimitSeconds) || reachedHaltNoise(renderer, noise);
             decision = agree(stopSignal() ? StopBySignal : halt ? Halt : KeepGoing);
         }
-        if (!root) return ExitOk;
         Image finalImage = renderer.snapshot();
+        if (!root) return ExitOk;
         std::map<std::string, std::string> failures = writeAll(finalImage, renderer.photonsEmitted());
         RenderStats stats = renderer.stats();
         double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <stdexcept>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -56,6 +57,36 @@ public:
             MPI_Bcast(bytes.data() + offset, piece, MPI_UNSIGNED_CHAR, 0, MPI_COMM_WORLD);
         }
         bytes_ += count;
+    }
+
+    std::vector<std::vector<unsigned char>> gatherBytes(const std::vector<unsigned char>& mine) override {
+        if (mine.size() > size_t(INT_MAX)) throw std::runtime_error("gatherBytes: more than 2 GiB from one process");
+        int count = int(mine.size());
+        std::vector<int> counts(size_t(size_), 0), offsets(size_t(size_), 0);
+        MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        size_t total = 0;
+        for (int r = 0; r < size_; ++r) {
+            if (total > size_t(INT_MAX)) throw std::runtime_error("gatherBytes: more than 2 GiB in all");
+            offsets[size_t(r)] = int(total);
+            total += size_t(counts[size_t(r)]);
+        }
+        std::vector<unsigned char> all(total);
+        MPI_Allgatherv(mine.data(), count, MPI_UNSIGNED_CHAR, all.data(), counts.data(), offsets.data(), MPI_UNSIGNED_CHAR,
+                       MPI_COMM_WORLD);
+        bytes_ += mine.size() + total;
+        std::vector<std::vector<unsigned char>> parts;
+        for (int r = 0; r < size_; ++r)
+            parts.emplace_back(all.begin() + offsets[size_t(r)], all.begin() + offsets[size_t(r)] + counts[size_t(r)]);
+        return parts;
+    }
+
+    void sumAtRoot(std::vector<float>& values) override {
+        for (size_t offset = 0; offset < values.size(); offset += INT_MAX) {
+            int piece = int(std::min<size_t>(values.size() - offset, INT_MAX));
+            if (rank_ == 0) MPI_Reduce(MPI_IN_PLACE, values.data() + offset, piece, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
+            else MPI_Reduce(values.data() + offset, nullptr, piece, MPI_FLOAT, MPI_SUM, 0, MPI_COMM_WORLD);
+        }
+        bytes_ += values.size() * sizeof(float);
     }
 
     int agree(int value) override {

@@ -22,6 +22,10 @@ public:
     virtual std::vector<double> gather(double value) = 0;
     // Rank 0's bytes to every process (resized on the others).
     virtual void broadcast(std::vector<unsigned char>& bytes) = 0;
+    // Every process's bytes, in rank order, to every process.
+    virtual std::vector<std::vector<unsigned char>> gatherBytes(const std::vector<unsigned char>& mine) = 0;
+    // Element-wise sums over all processes, at rank 0 only (the others' values are left as they were).
+    virtual void sumAtRoot(std::vector<float>& values) = 0;
     // The largest value any process passed: how all stop after the same batch (and know why).
     virtual int agree(int value) = 0;
     // Bytes this process sent and received through sum(), broadcast() and gather() so far.

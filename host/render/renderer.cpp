@@ -76,6 +76,8 @@ void Renderer::beginOn(const Renderer* lead) {
     refitLevelKernel_ = makeKernel("refitLevel");
     directKernel_ = makeKernel("directLight");
     if (settings_.auxiliaryImages) auxiliaryKernel_ = makeKernel("auxiliaryPass");
+    exportSumsKernel_ = makeKernel("exportBatchSums");
+    importSumsKernel_ = makeKernel("importBatchSums");
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();
@@ -120,7 +122,7 @@ void Renderer::beginOn(const Renderer* lead) {
             eyeOutput_ = opencl_.createBuffer("the eye pass's HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_WRITE);
             hitPointBuffer_ = opencl_.createBuffer("HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_ONLY);
             eyeSlots_.resize(pixels);
-            if (tracesEyePass()) stochasticEyePass();
+            if (!grouped() && !replica_) stochasticEyePass(); // else sharedStochasticEyePass, below
         } else if (tracesEyePass()) {
             fixedEyePass();
             uploadHitPoints();
@@ -131,7 +133,8 @@ void Renderer::beginOn(const Renderer* lead) {
         }
         if (!lead) {
             for (auto& replica : replicas_) replica->beginOn(this);
-            shareEyePass();
+            if (!stochastic()) shareEyePass();
+            else if (grouped()) sharedStochasticEyePass();
         }
     } catch (const std::bad_alloc&) {
         throw OpenClError(hostMemoryShortage(stochastic() ? "the per-pixel statistics and eye pass" : "the eye pass and the HitPoint tree"));
@@ -140,8 +143,11 @@ void Renderer::beginOn(const Renderer* lead) {
     stats_.eyePassSeconds = secondsSince(start);
 }
 
-EyePassParameters Renderer::eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints) const {
+EyePassParameters Renderer::eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints, size_t firstPixel,
+                                                size_t pixelEnd) const {
     EyePassParameters parameters{};
+    parameters.firstPixel = cl_uint(firstPixel);
+    parameters.pixelEnd = cl_uint(pixelEnd);
     parameters.seed = settings_.seed;
     parameters.iteration = iteration;
     parameters.capacity = capacity;
@@ -164,7 +170,7 @@ void Renderer::fixedEyePass() {
         queue.enqueueFillBuffer(eyeCounter_, cl_uint(0), 0, sizeof(cl_uint));
         // The fixed pass reads no states (its R0 is set on the host): the counter stands in.
         setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, hitPoints, eyeCounter_, emission_, eyeCounter_,
-                           eyePassParameters(0, capacity, 0.0f));
+                           eyePassParameters(0, capacity, 0.0f, 0, pixels));
         enqueueKernel(queue, eyeKernel_, pixels);
         queue.enqueueReadBuffer(eyeCounter_, CL_TRUE, 0, sizeof(cl_uint), &count);
         if (count <= capacity) {
@@ -186,15 +192,23 @@ void Renderer::fixedEyePass() {
 
 // One SPPM iteration's HitPoints: at most one per pixel, each in its pixel's slot, so they
 // come back in pixel order and need no sort.
+void Renderer::traceEyePixels(size_t firstPixel, size_t pixelEnd, HitPoint* slots) {
+    cl::CommandQueue& queue = opencl_.queue();
+    size_t pixels = eyeSlots_.size();
+    setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, eyeOutput_, eyeCounter_, emission_, stateBuffer_,
+                       eyePassParameters(cl_uint(settings_.firstSample + stats_.eyePasses), cl_uint(pixels),
+                                         settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints), firstPixel, pixelEnd));
+    enqueueKernel(queue, eyeKernel_, pixelEnd - firstPixel);
+    if (pixelEnd > firstPixel)
+        queue.enqueueReadBuffer(eyeOutput_, CL_TRUE, firstPixel * sizeof(HitPoint), (pixelEnd - firstPixel) * sizeof(HitPoint),
+                                slots + firstPixel);
+}
+
 void Renderer::stochasticEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = eyeSlots_.size();
     auto start = Clock::now();
-    setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, eyeOutput_, eyeCounter_, emission_, stateBuffer_,
-                       eyePassParameters(cl_uint(settings_.firstSample + stats_.eyePasses), cl_uint(pixels),
-                                         settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints)));
-    enqueueKernel(queue, eyeKernel_, pixels);
-    queue.enqueueReadBuffer(eyeOutput_, CL_TRUE, 0, pixels * sizeof(HitPoint), eyeSlots_.data());
+    traceEyePixels(0, pixels, eyeSlots_.data());
     stats_.eyeTraceSeconds += secondsSince(start);
     start = Clock::now();
     hitPoints_.clear();
@@ -278,17 +292,19 @@ void Renderer::refitTree() {
     }
 }
 
-void Renderer::sampleDirectLight(int samples) {
+void Renderer::sampleDirectLight(int samples, size_t firstHitPoint, size_t hitPointEnd) {
+    hitPointEnd = std::min(hitPointEnd, hitPoints_.size());
     for (int s = 0; s < samples; ++s) {
         // Counted even with no HitPoint: each call is one sample of every pixel's direct light.
-        if (!hitPoints_.empty()) {
+        if (hitPointEnd > firstHitPoint) {
             DirectLightParameters parameters{};
+            parameters.firstHitPoint = cl_uint(firstHitPoint);
             parameters.seed = settings_.seed;
             parameters.sampleIndex = cl_ulong(settings_.firstSample + directSamples_);
-            parameters.hitPointCount = cl_uint(hitPoints_.size());
+            parameters.hitPointCount = cl_uint(hitPointEnd);
             parameters.lightCount = cl_int(scene_.lights.size());
             setKernelArguments(directKernel_.kernel, sceneBuffers_, hitPointBuffer_, directSum_, parameters);
-            enqueueKernel(opencl_.queue(), directKernel_, hitPoints_.size());
+            enqueueKernel(opencl_.queue(), directKernel_, hitPointEnd - firstHitPoint);
         }
         ++directSamples_;
     }
@@ -312,8 +328,8 @@ uint64_t Renderer::step(uint64_t photons) {
     cl::CommandQueue& queue = opencl_.queue();
     if (eyePassDue_) {
         auto eyeStart = Clock::now();
-        if (tracesEyePass()) stochasticEyePass();
-        shareEyePass();
+        if (grouped()) sharedStochasticEyePass();
+        else stochasticEyePass();
         stats_.eyePassSeconds += secondsSince(eyeStart);
     }
     eyePassDue_ = stochastic();
@@ -389,27 +405,29 @@ std::string Renderer::hostMemoryShortage(const char* stage) const {
            std::to_string(scene_.camera.height) + " pixels" + hitPoints + "; lower the resolution or raise the memory limit (ulimit -v)";
 }
 
-void Renderer::traceAuxiliary(int iterations) {
+void Renderer::traceAuxiliary(int iterations, size_t firstPixel, size_t pixelEnd) {
     if (!settings_.auxiliaryImages) return;
+    pixelEnd = std::min(pixelEnd, size_t(scene_.camera.width) * scene_.camera.height);
     for (int k = 0; k < iterations; ++k) {
         AuxiliaryParameters parameters{};
+        parameters.firstPixel = cl_uint(firstPixel);
+        parameters.pixelEnd = cl_uint(pixelEnd);
         parameters.seed = settings_.seed;
         parameters.iteration = cl_uint(auxiliaryIterations_);
         parameters.maxDepth = settings_.maxDepth;
         parameters.lightCount = cl_int(scene_.lights.size());
         setKernelArguments(auxiliaryKernel_.kernel, sceneBuffers_, camera_, albedoSum_, normalDepthSum_, parameters);
-        enqueueKernel(opencl_.queue(), auxiliaryKernel_, size_t(scene_.camera.width) * scene_.camera.height);
+        enqueueKernel(opencl_.queue(), auxiliaryKernel_, pixelEnd - std::min(firstPixel, pixelEnd));
         ++auxiliaryIterations_;
     }
 }
 
 void Renderer::addAuxiliaryLayers(Image& image) const {
-    if (!settings_.auxiliaryImages || auxiliaryIterations_ == 0) return;
+    if (!settings_.auxiliaryImages) return;
     size_t pixels = size_t(image.width) * image.height;
-    std::vector<float4> albedo(pixels), normalDepth(pixels);
-    opencl_.queue().enqueueReadBuffer(albedoSum_, CL_TRUE, 0, pixels * sizeof(float4), albedo.data());
-    opencl_.queue().enqueueReadBuffer(normalDepthSum_, CL_TRUE, 0, pixels * sizeof(float4), normalDepth.data());
-    float scale = 1.0f / float(auxiliaryIterations_);
+    std::vector<float4> albedo = summedOverDevices(&Renderer::albedoSum_, pixels);
+    std::vector<float4> normalDepth = summedOverDevices(&Renderer::normalDepthSum_, pixels);
+    float scale = 1.0f / float(std::max(1, auxiliaryIterations_));
     auto layer = [&](const char* name, std::vector<std::string> channels, auto value) {
         ImageLayer l{name, channels, std::vector<float>(pixels * channels.size())};
         for (size_t i = 0; i < pixels; ++i)
@@ -444,8 +462,7 @@ Image Renderer::estimate() const {
     // powerUnit), then converted once; a pixel beyond float's range is held at its largest
     // value, never Inf. Light that needs no photon (seen along the eye path, or direct by
     // rays) is the mean over eye passes and direct samples.
-    std::vector<float4> emitted(pixels);
-    queue.enqueueReadBuffer(emission_, CL_TRUE, 0, pixels * sizeof(float4), emitted.data());
+    std::vector<float4> emitted = summedOverDevices(&Renderer::emission_, pixels);
     double eyePasses = double(std::max<uint64_t>(1, stats_.eyePasses));
     std::vector<double> sum(3 * pixels);
     for (size_t i = 0; i < pixels; ++i) {
@@ -455,9 +472,9 @@ Image Renderer::estimate() const {
     }
     size_t stateCount = states_.size();
     std::vector<float4> direct;
-    if (settings_.direct == DirectLight::Rays && stateCount > 0 && directSamples_ > 0) {
-        direct.resize(stateCount);
-        queue.enqueueReadBuffer(directSum_, CL_TRUE, 0, stateCount * sizeof(float4), direct.data());
+    // Every process takes part in the sums (summedOverDevices), whether it sampled or not.
+    if (settings_.direct == DirectLight::Rays && stateCount > 0) {
+        direct = summedOverDevices(&Renderer::directSum_, stateCount);
     }
     double emittedPhotons = double(std::max<uint64_t>(1, photonsEmitted_));
     if (settings_.update == UpdateRule::Batch) refreshStates(); // the per-photon rule needs only its totals
@@ -487,7 +504,8 @@ Image Renderer::estimate() const {
                     radiance = glm::dvec3(s.flux.x, s.flux.y, s.flux.z) / (M_PI * double(s.radius2) * emittedPhotons);
             }
         }
-        if (!direct.empty()) radiance += glm::dvec3(direct[i].x, direct[i].y, direct[i].z) / double(directSamples_);
+        if (!direct.empty() && directSamples_ > 0)
+            radiance += glm::dvec3(direct[i].x, direct[i].y, direct[i].z) / double(directSamples_);
         double* pixel = &sum[size_t(pixelOf(i)) * 3];
         pixel[0] += radiance.x;
         pixel[1] += radiance.y;
@@ -511,9 +529,13 @@ RenderStats Renderer::stats() const {
     return stats;
 }
 
-void observeNoise(const Renderer& renderer, NoiseEstimate& noise) {
+bool noiseWantsSnapshot(const Renderer& renderer, const NoiseEstimate& noise) {
     uint64_t photons = renderer.photonsEmitted();
-    if (photons >= 4 * renderer.settings().batch && noise.wants(photons)) noise.add(renderer.snapshot(), photons);
+    return photons >= 4 * renderer.settings().batch && noise.wants(photons);
+}
+
+void observeNoise(const Renderer& renderer, NoiseEstimate& noise) {
+    if (noiseWantsSnapshot(renderer, noise)) noise.add(renderer.snapshot(), renderer.photonsEmitted());
 }
 
 bool reachedHaltNoise(const Renderer& renderer, const NoiseEstimate& noise) {

@@ -82,7 +82,9 @@ public:
     bool photonPassNeeded() const { return plan_.photonPassNeeded; }
     const RenderPlan& plan() const { return plan_; }
 
-    // The current estimate: a valid image after any number of batches.
+    // The current estimate: a valid image after any number of batches. In a distributed render
+    // every process must call it at the same point (the per-pixel sums are added at rank 0);
+    // only rank 0's image is whole.
     Image snapshot() const;
     RenderStats stats() const; // reads the HitPoint states back: call per snapshot, not per batch
     uint64_t photonsEmitted() const { return photonsEmitted_; }
@@ -106,12 +108,19 @@ private:
     // render/replicas.cpp: the batch split over devices and processes, and what they share.
     void tracePhotonShares(uint64_t firstPhoton, uint64_t photons);
     void mergeBatchSums();
-    void shareEyePass();
+    void shareEyePass();              // the fixed eye pass's HitPoints, to every device and process
+    void sharedStochasticEyePass();   // an SPPM iteration's eye pass, split over them
+    std::vector<Renderer*> localDevices();
+    // Per pixel (or statistics) sums kept on every device, added over them all: at rank 0 the whole.
+    std::vector<float4> summedOverDevices(cl::Buffer Renderer::*buffer, size_t count) const;
     void adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree, const std::vector<HitPointState>& states);
     void uploadTreeNodes();
     std::string hostMemoryShortage(const char* stage) const;
     SizedKernel makeKernel(const char* name, size_t privateArrayBytes = 0) const;
-    EyePassParameters eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints) const;
+    EyePassParameters eyePassParameters(cl_uint iteration, cl_uint capacity, float radiusFootprints, size_t firstPixel,
+                                        size_t pixelEnd) const;
+    // The stochastic eye pass over pixels [firstPixel, pixelEnd), its HitPoint slots read into `slots`.
+    void traceEyePixels(size_t firstPixel, size_t pixelEnd, HitPoint* slots);
     void fixedEyePass();
     void stochasticEyePass();
     void keepReachable();            // drops HitPoints that no light can reach (Skips::facingAway)
@@ -120,8 +129,9 @@ private:
     void createHitPointBuffers();    // the fixed eye pass's HitPoints, states_ and their sums, on the device
     int pixelOf(size_t state) const; // the pixel that statistics `state` belong to
     void refitTree();
-    void sampleDirectLight(int samples);
-    void traceAuxiliary(int iterations); // auxiliary paths per pixel (settings_.auxiliaryImages)
+    void sampleDirectLight(int samples, size_t firstHitPoint = 0, size_t hitPointEnd = SIZE_MAX);
+    // Auxiliary paths per pixel (settings_.auxiliaryImages), of pixels [firstPixel, pixelEnd).
+    void traceAuxiliary(int iterations, size_t firstPixel = 0, size_t pixelEnd = SIZE_MAX);
     void addAuxiliaryLayers(Image& image) const;
     void refreshStates() const; // states_ from the device, if a batch ran since the last read
     bool deviceDrains() const;  // per-photon rule: totals kept on the device
@@ -135,6 +145,8 @@ private:
     cl::Program program_;
     WorkGroupRequest workGroupRequest_;
     SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_, auxiliaryKernel_;
+    SizedKernel exportSumsKernel_, importSumsKernel_; // several devices or processes: the batch sums out and in
+    cl::Buffer batchCounts_, batchFlux_;
 
     Bvh bvh_;
     HitPointTree tree_;
@@ -167,6 +179,7 @@ private:
     BatchExchange* exchange_ = nullptr;
     bool replica_ = false;
     std::vector<double> photonRates_;        // per local device (this one first): photons/s of its last shares
+    std::vector<double> processRates_;       // per process: the sums of theirs, as last gathered
     std::vector<uint32_t> batchStartCounts_; // per-photon rule: the counts every device started the batch from
 };
 
@@ -174,6 +187,8 @@ private:
 // it: from the fourth batch on (the first are the ramp's, at R0, too young to say how the
 // image converges), a snapshot whenever the estimate wants one.
 void observeNoise(const Renderer& renderer, NoiseEstimate& noise);
+// Whether observeNoise would take a snapshot now.
+bool noiseWantsSnapshot(const Renderer& renderer, const NoiseEstimate& noise);
 // Whether the render's halt-noise threshold is set and the estimate is below it.
 bool reachedHaltNoise(const Renderer& renderer, const NoiseEstimate& noise);
 

@@ -12,9 +12,10 @@
 // larger within the batch, a difference that vanishes as batches get small against the
 // photons so far. The render converges to the single-device image; it is not equal to it.
 //
-// The eye pass (fixed or stochastic) is traced by one device, the lead of rank 0, and its
-// HitPoints, tree and statistics copied to the others: traced twice, the HitPoints of two
-// different devices could differ in the last bit, and then in count.
+// Each pixel's eye path is traced by one device only and its HitPoint copied to all others:
+// traced twice, by two kinds of device, the HitPoints could differ in the last bit, and then
+// in number, and the sums could no longer be added index by index. SPPM's eye passes are split
+// over all devices (sharedStochasticEyePass); the fixed one, traced once, by rank 0's lead.
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -34,6 +35,19 @@ double bitsToDouble(cl_ulong bits) {
     double value;
     std::memcpy(&value, &bits, sizeof value);
     return value;
+}
+
+float bitsToFloat(cl_ulong bits) {
+    uint32_t low = uint32_t(bits);
+    float value;
+    std::memcpy(&value, &low, sizeof value);
+    return value;
+}
+
+cl_ulong floatToBits(float value) {
+    uint32_t bits;
+    std::memcpy(&bits, &value, sizeof bits);
+    return bits;
 }
 
 cl_ulong doubleToBits(double value) {
@@ -77,14 +91,14 @@ void Renderer::addDevice(OpenClContext& opencl) {
 }
 
 void Renderer::tracePhotonShares(uint64_t firstPhoton, uint64_t photons) {
-    std::vector<Renderer*> devices{this};
-    for (auto& replica : replicas_) devices.push_back(replica.get());
+    std::vector<Renderer*> devices = localDevices();
     if (photonRates_.size() != devices.size()) photonRates_.assign(devices.size(), 0.0);
     // This process's stretch of the batch, by the processes' measured speeds.
     if (exchange_) {
         bool measured = std::all_of(photonRates_.begin(), photonRates_.end(), [](double r) { return r > 0; });
         double rate = measured ? std::accumulate(photonRates_.begin(), photonRates_.end(), 0.0) : 0.0;
-        std::vector<uint64_t> shares = splitByWeight(photons, exchange_->gather(rate));
+        processRates_ = exchange_->gather(rate);
+        std::vector<uint64_t> shares = splitByWeight(photons, processRates_);
         firstPhoton += std::accumulate(shares.begin(), shares.begin() + exchange_->rank(), uint64_t(0));
         photons = shares[size_t(exchange_->rank())];
     }
@@ -116,63 +130,65 @@ void Renderer::tracePhotonShares(uint64_t firstPhoton, uint64_t photons) {
 
 void Renderer::mergeBatchSums() {
     auto start = Clock::now();
-    std::vector<Renderer*> devices{this};
-    for (auto& replica : replicas_) devices.push_back(replica.get());
+    std::vector<Renderer*> devices = localDevices();
     size_t n = states_.size();
+    if (n == 0) return;
     bool perPhoton = deviceDrains();
     if (batchStartCounts_.size() != n) {
         batchStartCounts_.resize(n);
         for (size_t i = 0; i < n; ++i) batchStartCounts_[i] = states_[i].count;
     }
-    std::vector<uint32_t> counts(n, 0);
+    std::vector<uint32_t> counts(n, 0), deviceCounts(n);
     std::vector<double> flux(3 * n, 0.0);
-    std::vector<HitPointState> merged, read(n);
+    std::vector<cl_ulong> deviceFlux(3 * n);
     for (Renderer* device : devices) {
-        device->opencl_.queue().enqueueReadBuffer(device->stateBuffer_, CL_TRUE, 0, n * sizeof(HitPointState), read.data());
-        bool wide = device->plan_.accumulateInDouble;
-        for (size_t i = 0; i < n; ++i) {
-            const HitPointState& s = read[i];
-            counts[i] += perPhoton ? s.count - batchStartCounts_[i] : s.batchCount;
-            const float batch[3] = {s.batchFlux.x, s.batchFlux.y, s.batchFlux.z};
-            for (int c = 0; c < 3; ++c) flux[3 * i + c] += wide ? bitsToDouble(s.batchFluxWide[c]) : double(batch[c]);
+        cl::CommandQueue& queue = device->opencl_.queue();
+        if (!device->batchCounts_()) {
+            device->batchCounts_ = device->opencl_.createBuffer("the batch counts", n * sizeof(cl_uint), CL_MEM_READ_WRITE);
+            device->batchFlux_ = device->opencl_.createBuffer("the batch flux", 3 * n * sizeof(cl_ulong), CL_MEM_READ_WRITE);
         }
-        // All devices agree on everything but the batch's sums: the lead's copy is the base.
-        if (device == this) merged = read;
+        setKernelArguments(device->exportSumsKernel_.kernel, device->stateBuffer_, cl_uint(n), device->batchCounts_, device->batchFlux_);
+        enqueueKernel(queue, device->exportSumsKernel_, n);
+        queue.enqueueReadBuffer(device->batchCounts_, CL_TRUE, 0, n * sizeof(cl_uint), deviceCounts.data());
+        queue.enqueueReadBuffer(device->batchFlux_, CL_TRUE, 0, 3 * n * sizeof(cl_ulong), deviceFlux.data());
+        bool wide = device->plan_.accumulateInDouble;
+        for (size_t i = 0; i < n; ++i) counts[i] += perPhoton ? deviceCounts[i] - batchStartCounts_[i] : deviceCounts[i];
+        for (size_t k = 0; k < 3 * n; ++k) flux[k] += wide ? bitsToDouble(deviceFlux[k]) : double(bitsToFloat(deviceFlux[k]));
     }
     if (exchange_) exchange_->sum(counts, flux);
-    for (size_t i = 0; i < n; ++i) {
-        HitPointState& s = merged[i];
-        if (perPhoton) s.count = batchStartCounts_[i] = saturatingAdd(batchStartCounts_[i], counts[i]);
-        else s.batchCount = counts[i];
-        // Both forms: each device's endBatch reads the one it accumulates in.
-        s.batchFlux = float4{float(flux[3 * i]), float(flux[3 * i + 1]), float(flux[3 * i + 2]), 0.0f};
-        for (int c = 0; c < 3; ++c) s.batchFluxWide[c] = doubleToBits(flux[3 * i + c]);
+    if (perPhoton)
+        for (size_t i = 0; i < n; ++i) counts[i] = batchStartCounts_[i] = saturatingAdd(batchStartCounts_[i], counts[i]);
+    // The sums in each device's own form: doubles, or floats where it sums in float.
+    std::vector<cl_ulong> wideFlux, narrowFlux;
+    for (Renderer* device : devices) {
+        bool wide = device->plan_.accumulateInDouble;
+        std::vector<cl_ulong>& form = wide ? wideFlux : narrowFlux;
+        if (form.empty()) {
+            form.resize(3 * n);
+            for (size_t k = 0; k < 3 * n; ++k) form[k] = wide ? doubleToBits(flux[k]) : floatToBits(float(flux[k]));
+        }
+        cl::CommandQueue& queue = device->opencl_.queue();
+        queue.enqueueWriteBuffer(device->batchCounts_, CL_FALSE, 0, n * sizeof(cl_uint), counts.data());
+        queue.enqueueWriteBuffer(device->batchFlux_, CL_FALSE, 0, 3 * n * sizeof(cl_ulong), form.data());
+        setKernelArguments(device->importSumsKernel_.kernel, device->stateBuffer_, cl_uint(n), device->batchCounts_, device->batchFlux_);
+        enqueueKernel(queue, device->importSumsKernel_, n);
     }
-    for (Renderer* device : devices)
-        device->opencl_.queue().enqueueWriteBuffer(device->stateBuffer_, CL_TRUE, 0, n * sizeof(HitPointState), merged.data());
+    // The writes read the host's vectors: done before they go.
+    for (Renderer* device : devices) device->opencl_.queue().finish();
     stats_.mergeSeconds += secondsSince(start);
 }
 
+// The fixed eye pass, traced once by rank 0's lead: its HitPoints, tree and statistics.
 void Renderer::shareEyePass() {
     if (!grouped()) return;
     if (exchange_) {
-        // A stochastic pass changes of the statistics only the R0 of pixels seen for the
-        // first time, and all else is the same everywhere after every batch: only radius2
-        // travels (4 bytes a pixel, not 80). The fixed pass's statistics travel once, whole.
         std::vector<unsigned char> bytes;
         if (exchange_->isRoot()) {
-            refreshStates();
             ByteWriter out;
             out.vector(hitPoints_);
             out.vector(tree_.nodes);
             out.value(tree_.depth);
-            if (stochastic()) {
-                std::vector<float> radius2(states_.size());
-                for (size_t i = 0; i < states_.size(); ++i) radius2[i] = states_[i].radius2;
-                out.vector(radius2);
-            } else {
-                out.vector(states_);
-            }
+            out.vector(states_);
             out.value(stats_.hitPointsFacingAway);
             bytes = std::move(out.bytes);
         }
@@ -183,30 +199,138 @@ void Renderer::shareEyePass() {
             HitPointTree tree;
             tree.nodes = in.vector<KdNode>();
             tree.depth = in.value<int>();
-            std::vector<HitPointState> states;
-            if (stochastic()) {
-                refreshStates();
-                states = states_;
-                std::vector<float> radius2 = in.vector<float>();
-                if (radius2.size() != states.size()) throw std::runtime_error("the processes disagree on the pixel count");
-                for (size_t i = 0; i < states.size(); ++i) states[i].radius2 = radius2[i];
-            } else {
-                states = in.vector<HitPointState>();
-            }
+            std::vector<HitPointState> states = in.vector<HitPointState>();
             stats_.hitPointsFacingAway = in.value<uint64_t>();
             adoptEyePass(hitPoints, tree, states);
         }
     }
-    if (replicas_.empty()) return;
-    refreshStates();
     for (auto& replica : replicas_) replica->adoptEyePass(hitPoints_, tree_, states_);
+}
+
+// An SPPM iteration's eye pass, split over every device of every process by their photon
+// rates: each traces a stretch of the pixels, and the HitPoints (with the R0 their pass set
+// for pixels seen the first time) are gathered in pixel order, the order one device would
+// have made them in. Every process then builds the same tree from the same HitPoints. The
+// shadow rays and auxiliary paths are split alike; their per-pixel sums stay where they were
+// made and are added when an image is taken (summedOverDevices).
+void Renderer::sharedStochasticEyePass() {
+    std::vector<Renderer*> devices = localDevices();
+    size_t pixels = eyeSlots_.size();
+    auto start = Clock::now();
+    auto processShare = [&](size_t total) -> std::pair<size_t, size_t> {
+        if (!exchange_) return {0, total};
+        std::vector<double> rates = processRates_.size() == size_t(exchange_->size()) ? processRates_
+                                                                                       : std::vector<double>(size_t(exchange_->size()), 0.0);
+        std::vector<uint64_t> shares = splitByWeight(total, rates);
+        size_t first = std::accumulate(shares.begin(), shares.begin() + exchange_->rank(), uint64_t(0));
+        return {first, size_t(shares[size_t(exchange_->rank())])};
+    };
+    // The devices' stretches of [first, first + count).
+    auto deviceRanges = [&](size_t first, size_t count) {
+        std::vector<uint64_t> shares = splitByWeight(count, photonRates_.size() == devices.size() ? photonRates_
+                                                                                                : std::vector<double>(devices.size(), 0.0));
+        std::vector<std::pair<size_t, size_t>> ranges;
+        for (uint64_t share : shares) {
+            ranges.push_back({first, first + share});
+            first += share;
+        }
+        return ranges;
+    };
+    auto [firstPixel, pixelCount] = processShare(pixels);
+    auto pixelRanges = deviceRanges(firstPixel, pixelCount);
+    std::vector<float> radius2(pixels, 0.0f);
+    std::vector<std::future<void>> traced;
+    for (size_t d = 0; d < devices.size(); ++d)
+        traced.push_back(std::async(std::launch::async, [&, device = devices[d], range = pixelRanges[d]] {
+            device->traceEyePixels(range.first, range.second, eyeSlots_.data());
+            size_t n = range.second - range.first;
+            if (n == 0) return;
+            std::vector<HitPointState> states(n);
+            device->opencl_.queue().enqueueReadBuffer(device->stateBuffer_, CL_TRUE, range.first * sizeof(HitPointState),
+                                                      n * sizeof(HitPointState), states.data());
+            for (size_t i = 0; i < n; ++i) radius2[range.first + i] = states[i].radius2;
+        }));
+    for (auto& t : traced) t.wait();
+    for (auto& t : traced) t.get();
+    stats_.eyeTraceSeconds += secondsSince(start);
+    start = Clock::now();
+    std::vector<HitPoint> mine;
+    for (size_t p = firstPixel; p < firstPixel + pixelCount; ++p)
+        if (eyeSlots_[p].pixel >= 0) mine.push_back(eyeSlots_[p]);
+    std::vector<HitPoint> hitPoints;
+    if (exchange_) {
+        ByteWriter out;
+        out.vector(mine);
+        out.vector(std::vector<float>(radius2.begin() + firstPixel, radius2.begin() + firstPixel + pixelCount));
+        size_t pixel = 0;
+        for (const std::vector<unsigned char>& part : exchange_->gatherBytes(out.bytes)) {
+            ByteReader in(part);
+            std::vector<HitPoint> theirs = in.vector<HitPoint>();
+            std::vector<float> theirRadius2 = in.vector<float>();
+            if (pixel + theirRadius2.size() > pixels) throw std::runtime_error("the processes disagree on the pixel count");
+            hitPoints.insert(hitPoints.end(), theirs.begin(), theirs.end());
+            std::copy(theirRadius2.begin(), theirRadius2.end(), radius2.begin() + pixel);
+            pixel += theirRadius2.size();
+        }
+    } else {
+        hitPoints = std::move(mine);
+    }
+    hitPoints_ = std::move(hitPoints);
+    keepReachable();
+    HitPointTree tree;
+    if (!hitPoints_.empty()) tree = buildHitPointTree(hitPoints_);
+    refreshStates();
+    std::vector<HitPointState> states = states_;
+    for (size_t p = 0; p < pixels; ++p) states[p].radius2 = radius2[p];
+    for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree, states);
+    stats_.treeSeconds += secondsSince(start);
+    start = Clock::now();
+    auto [firstHitPoint, hitPointCount] = processShare(hitPoints_.size());
+    auto hitPointRanges = deviceRanges(firstHitPoint, hitPointCount);
+    for (size_t d = 0; d < devices.size(); ++d) {
+        devices[d]->traceAuxiliary(1, pixelRanges[d].first, pixelRanges[d].second);
+        // One shadow sample per light per iteration: the iterations themselves average them.
+        if (settings_.direct == DirectLight::Rays)
+            devices[d]->sampleDirectLight(1, hitPointRanges[d].first, hitPointRanges[d].second);
+    }
+    for (Renderer* device : devices) device->opencl_.queue().finish();
+    stats_.directSeconds += secondsSince(start);
+}
+
+std::vector<float4> Renderer::summedOverDevices(cl::Buffer Renderer::*buffer, size_t count) const {
+    std::vector<float4> sum(count, float4{0, 0, 0, 0}), part(count);
+    if (count == 0) return sum;
+    std::vector<const Renderer*> devices{this};
+    for (const auto& replica : replicas_) devices.push_back(replica.get());
+    for (const Renderer* device : devices) {
+        device->opencl_.queue().enqueueReadBuffer(device->*buffer, CL_TRUE, 0, count * sizeof(float4), part.data());
+        for (size_t i = 0; i < count; ++i) {
+            sum[i].x += part[i].x;
+            sum[i].y += part[i].y;
+            sum[i].z += part[i].z;
+            sum[i].w += part[i].w;
+        }
+    }
+    if (exchange_) {
+        std::vector<float> values(4 * count);
+        std::memcpy(values.data(), sum.data(), values.size() * sizeof(float));
+        exchange_->sumAtRoot(values);
+        std::memcpy(sum.data(), values.data(), values.size() * sizeof(float));
+    }
+    return sum;
+}
+
+std::vector<Renderer*> Renderer::localDevices() {
+    std::vector<Renderer*> devices{this};
+    for (auto& replica : replicas_) devices.push_back(replica.get());
+    return devices;
 }
 
 void Renderer::adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree,
                             const std::vector<HitPointState>& states) {
-    hitPoints_ = hitPoints;
+    if (&hitPoints != &hitPoints_) hitPoints_ = hitPoints;
     tree_ = tree;
-    states_ = states;
+    if (&states != &states_) states_ = states;
     statesStale_ = false;
     stats_.hitPoints = hitPoints_.size();
     stats_.eyePasses += 1;

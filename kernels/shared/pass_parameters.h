@@ -31,7 +31,9 @@ typedef struct {
     int maxDepth;
     int lightCount;
     float radiusFootprints; /* stochastic, auto R0: footprints per radius; 0: R0 is given */
-    uint unused;
+    uint firstPixel;        /* the pixels [firstPixel, pixelEnd) this launch traces: a device's */
+    uint pixelEnd;          /* share of an eye pass split over several (render/replicas.cpp) */
+    uint unused0, unused1, unused2;
 } EyePassParameters;
 
 typedef struct {
@@ -52,7 +54,8 @@ typedef struct {
     ulong sampleIndex; /* which call: streams by (call, HitPoint) */
     uint hitPointCount;
     int lightCount;
-    uint unused0, unused1;
+    uint firstHitPoint; /* this launch's HitPoints: [firstHitPoint, hitPointCount) */
+    uint unused;
 } DirectLightParameters;
 
 typedef struct {
@@ -60,7 +63,8 @@ typedef struct {
     uint iteration; /* which of the pixel's filter and lens points (pixelSample) */
     int maxDepth;
     int lightCount;
-    uint unused0, unused1, unused2;
+    uint firstPixel, pixelEnd; /* this launch's pixels, as EyePassParameters' */
+    uint unused;
 } AuxiliaryParameters;
 
 #endif

@@ -147,6 +147,7 @@ __kernel void structSizes(__global int* sizes) {
     sizes[11] = sizeof(PhotonPassParameters);
     sizes[12] = sizeof(DirectLightParameters);
     sizes[13] = sizeof(Instance);
+    sizes[14] = sizeof(AuxiliaryParameters);
 }
 
 __kernel void structOffsets(__global int* offsets) {
