@@ -133,3 +133,17 @@ __kernel void importBatchSums(__global HitPointState* states, uint stateCount, _
     states[i].batchFlux = (float4)(as_float((uint)flux[3 * i]), as_float((uint)flux[3 * i + 1]), as_float((uint)flux[3 * i + 2]), 0.0f);
 #endif
 }
+
+/* An SPPM eye pass split over devices sets R0 only in the pixels each traced: the radii of
+ * the statistics go out from the device that traced them and in to all (4 bytes a pixel). */
+__kernel void exportRadii(__global const HitPointState* states, uint firstPixel, uint pixelEnd, __global float* radius2) {
+    uint i = firstPixel + get_global_id(0);
+    if (i >= pixelEnd) return;
+    radius2[i] = states[i].radius2;
+}
+
+__kernel void importRadii(__global HitPointState* states, uint stateCount, __global const float* radius2) {
+    uint i = get_global_id(0);
+    if (i >= stateCount) return;
+    states[i].radius2 = radius2[i];
+}

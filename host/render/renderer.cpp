@@ -78,6 +78,8 @@ void Renderer::beginOn(const Renderer* lead) {
     if (settings_.auxiliaryImages) auxiliaryKernel_ = makeKernel("auxiliaryPass");
     exportSumsKernel_ = makeKernel("exportBatchSums");
     importSumsKernel_ = makeKernel("importBatchSums");
+    exportRadiiKernel_ = makeKernel("exportRadii");
+    importRadiiKernel_ = makeKernel("importRadii");
     stats_.compileSeconds = secondsSince(start);
 
     start = Clock::now();

@@ -113,7 +113,11 @@ private:
     std::vector<Renderer*> localDevices();
     // Per pixel (or statistics) sums kept on every device, added over them all: at rank 0 the whole.
     std::vector<float4> summedOverDevices(cl::Buffer Renderer::*buffer, size_t count) const;
+    // The fixed eye pass's HitPoints with their statistics (once), or an SPPM iteration's with
+    // the radii of all statistics (the rest of which every device holds alike already).
     void adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree, const std::vector<HitPointState>& states);
+    void adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree, const std::vector<float>& radius2);
+    void adoptHitPoints(const HitPointTree& tree);
     void uploadTreeNodes();
     std::string hostMemoryShortage(const char* stage) const;
     SizedKernel makeKernel(const char* name, size_t privateArrayBytes = 0) const;
@@ -145,8 +149,9 @@ private:
     cl::Program program_;
     WorkGroupRequest workGroupRequest_;
     SizedKernel eyeKernel_, photonKernel_, endBatchKernel_, refitLeavesKernel_, refitLevelKernel_, directKernel_, auxiliaryKernel_;
-    SizedKernel exportSumsKernel_, importSumsKernel_; // several devices or processes: the batch sums out and in
-    cl::Buffer batchCounts_, batchFlux_;
+    // Several devices or processes: the batch sums and the radii out and in.
+    SizedKernel exportSumsKernel_, importSumsKernel_, exportRadiiKernel_, importRadiiKernel_;
+    cl::Buffer batchCounts_, batchFlux_, radii_;
 
     Bvh bvh_;
     HitPointTree tree_;

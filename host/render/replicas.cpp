@@ -243,12 +243,13 @@ void Renderer::sharedStochasticEyePass() {
     for (size_t d = 0; d < devices.size(); ++d)
         traced.push_back(std::async(std::launch::async, [&, device = devices[d], range = pixelRanges[d]] {
             device->traceEyePixels(range.first, range.second, eyeSlots_.data());
-            size_t n = range.second - range.first;
-            if (n == 0) return;
-            std::vector<HitPointState> states(n);
-            device->opencl_.queue().enqueueReadBuffer(device->stateBuffer_, CL_TRUE, range.first * sizeof(HitPointState),
-                                                      n * sizeof(HitPointState), states.data());
-            for (size_t i = 0; i < n; ++i) radius2[range.first + i] = states[i].radius2;
+            if (range.second == range.first) return;
+            if (!device->radii_()) device->radii_ = device->opencl_.createBuffer("the radii", pixels * sizeof(float), CL_MEM_READ_WRITE);
+            setKernelArguments(device->exportRadiiKernel_.kernel, device->stateBuffer_, cl_uint(range.first), cl_uint(range.second),
+                               device->radii_);
+            enqueueKernel(device->opencl_.queue(), device->exportRadiiKernel_, range.second - range.first);
+            device->opencl_.queue().enqueueReadBuffer(device->radii_, CL_TRUE, range.first * sizeof(float),
+                                                      (range.second - range.first) * sizeof(float), radius2.data() + range.first);
         }));
     for (auto& t : traced) t.wait();
     for (auto& t : traced) t.get();
@@ -279,10 +280,7 @@ void Renderer::sharedStochasticEyePass() {
     keepReachable();
     HitPointTree tree;
     if (!hitPoints_.empty()) tree = buildHitPointTree(hitPoints_);
-    refreshStates();
-    std::vector<HitPointState> states = states_;
-    for (size_t p = 0; p < pixels; ++p) states[p].radius2 = radius2[p];
-    for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree, states);
+    for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree, radius2);
     stats_.treeSeconds += secondsSince(start);
     start = Clock::now();
     auto [firstHitPoint, hitPointCount] = processShare(hitPoints_.size());
@@ -328,25 +326,37 @@ std::vector<Renderer*> Renderer::localDevices() {
 
 void Renderer::adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree,
                             const std::vector<HitPointState>& states) {
-    if (&hitPoints != &hitPoints_) hitPoints_ = hitPoints;
-    tree_ = tree;
     if (&states != &states_) states_ = states;
     statesStale_ = false;
+    if (&hitPoints != &hitPoints_) hitPoints_ = hitPoints;
+    createHitPointBuffers(); // sized by the HitPoints
+    adoptHitPoints(tree);
+}
+
+void Renderer::adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPointTree& tree, const std::vector<float>& radius2) {
+    cl::CommandQueue& queue = opencl_.queue();
+    if (!radii_()) radii_ = opencl_.createBuffer("the radii", radius2.size() * sizeof(float), CL_MEM_READ_WRITE);
+    queue.enqueueWriteBuffer(radii_, CL_FALSE, 0, radius2.size() * sizeof(float), radius2.data());
+    setKernelArguments(importRadiiKernel_.kernel, stateBuffer_, cl_uint(radius2.size()), radii_);
+    enqueueKernel(queue, importRadiiKernel_, radius2.size());
+    statesStale_ = true;
+    // The buffers were sized per pixel by beginOn.
+    if (&hitPoints != &hitPoints_) hitPoints_ = hitPoints;
+    if (!hitPoints_.empty())
+        queue.enqueueWriteBuffer(hitPointBuffer_, CL_FALSE, 0, hitPoints_.size() * sizeof(HitPoint), hitPoints_.data());
+    adoptHitPoints(tree);
+}
+
+// The tree of the HitPoints now in hitPoints_, refitted to the radii now on the device.
+void Renderer::adoptHitPoints(const HitPointTree& tree) {
+    tree_ = tree;
     stats_.hitPoints = hitPoints_.size();
     stats_.eyePasses += 1;
-    if (stochastic()) {
-        // The buffers were sized per pixel by beginOn.
-        if (!hitPoints_.empty())
-            opencl_.queue().enqueueWriteBuffer(hitPointBuffer_, CL_FALSE, 0, hitPoints_.size() * sizeof(HitPoint), hitPoints_.data());
-        opencl_.queue().enqueueWriteBuffer(stateBuffer_, CL_FALSE, 0, states_.size() * sizeof(HitPointState), states_.data());
-    } else {
-        createHitPointBuffers(); // the fixed eye pass's, sized by its HitPoints
-    }
     if (!hitPoints_.empty()) {
         uploadTreeNodes();
         refitTree();
     }
-    opencl_.queue().finish();
+    opencl_.queue().finish(); // the writes read host memory the caller may free
 }
 
 } // namespace ppmcl
