@@ -239,6 +239,12 @@ constexpr const char* kOneThread = "POCL_MAX_PTHREAD_COUNT=1";
 
 } // namespace
 
+TEST(SeveralProcesses, DevicesSaysThisBuildHasMpi) {
+    Finished r = runPpmcl("devices");
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, "several processes (mpirun, srun): built with MPI")) << r.output;
+}
+
 TEST(SeveralProcesses, TwoProcessesGiveTheOneProcessImage) {
     fs::path directory = freshDirectory("mpi-equal");
     std::string scene = glassScene(directory);
@@ -321,6 +327,12 @@ TEST(SeveralProcesses, ARankThatDiesEndsTheRunAndKeepsTheSnapshot) {
 }
 
 #else
+
+TEST(SeveralProcesses, DevicesSaysThisBuildHasNoMpi) {
+    Finished r = runPpmcl("devices");
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, "several processes (mpirun, srun): not built")) << r.output;
+}
 
 TEST(SeveralProcesses, ABuildWithoutMpiRefusesToRenderOncePerProcess) {
     fs::path directory = freshDirectory("no-mpi");

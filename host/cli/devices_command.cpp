@@ -4,6 +4,7 @@
 #include "cli/commands.h"
 #include "device/opencl_context.h"
 #include "device/tuning_cache.h"
+#include "distributed/distributed.h"
 
 #include <cmath>
 
@@ -24,6 +25,8 @@ void addDevicesCommand(CLI::App& app, std::function<int()>& run) {
                               << (tuned->workGroupSize ? std::to_string(tuned->workGroupSize) : "driver") << ", "
                               << std::lround(tuned->photonsPerSecond) << " photons/s on " << tuned->scene << "\n";
             }
+            std::cout << "several devices: render --device 0,1 or --device all; several processes (mpirun, srun): "
+                      << (builtWithMpi() ? "built with MPI" : "not built (no MPI; -DPPMCL_MPI=ON with libopenmpi-dev)") << "\n";
             return int(ExitOk);
         };
     });
