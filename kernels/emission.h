@@ -67,9 +67,57 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 #endif
 }
 
+/* Where a photon takes the two numbers that place it on its light (a direction, or a point
+ * of an area light): photons are taken in blocks of 4^8 by their index in the whole render,
+ * and photon i of a block takes cell i of a 256 x 256 grid over [0, 1)^2 in Morton order,
+ * jittered within the cell and shifted by one random offset per block (Cranley-Patterson
+ * rotation). Consecutive photons, which one work-group traces one after the other on PoCL,
+ * then leave in nearby directions and deposit into nearby HitPoints, whose kd-tree nodes,
+ * HitPoints and statistics are still in cache (docs/benchmarks.md, "The photon pass: where
+ * the time goes"). The shift makes each photon uniform on the square, so nothing is biased,
+ * and the numbers of photon i depend on the seed and i alone, not on the batches. */
+#define EMISSION_BLOCK_LOG4 8
+
+typedef struct {
+    uint cell;      /* the photon's cell in its block, in Morton order */
+    int stratified; /* 0: both numbers independent (no block) */
+    float2 shift;   /* the block's offset */
+} EmissionStratum;
+
+inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
+    Rng blockRng = rngCreate(seed ^ 0x5EEDB10CUL, photon >> (2 * EMISSION_BLOCK_LOG4));
+    EmissionStratum stratum;
+    stratum.cell = (uint)(photon & ((1UL << (2 * EMISSION_BLOCK_LOG4)) - 1));
+    stratum.stratified = 1;
+    stratum.shift.x = rngNextFloat(&blockRng);
+    stratum.shift.y = rngNextFloat(&blockRng);
+    return stratum;
+}
+
+/* The even bits of v, packed into the low half. */
+inline uint compactEvenBits(uint v) {
+    v &= 0x55555555u;
+    v = (v | (v >> 1)) & 0x33333333u;
+    v = (v | (v >> 2)) & 0x0F0F0F0Fu;
+    v = (v | (v >> 4)) & 0x00FF00FFu;
+    v = (v | (v >> 8)) & 0x0000FFFFu;
+    return v;
+}
+
+inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
+    float jitterX = rngNextFloat(rng), jitterY = rngNextFloat(rng);
+    if (!stratum.stratified) return (float2)(jitterX, jitterY);
+    const float cellWidth = 1.0f / (float)(1 << EMISSION_BLOCK_LOG4);
+    float2 u = (float2)(((float)compactEvenBits(stratum.cell) + jitterX) * cellWidth + stratum.shift.x,
+                        ((float)compactEvenBits(stratum.cell >> 1) + jitterY) * cellWidth + stratum.shift.y);
+    u -= floor(u);
+    /* Rounding can carry u to exactly 1; the lights' samplers expect [0, 1). */
+    return fmin(u, (float2)(0x1.fffffep-1f));
+}
+
 inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
-                       Rng* rng, float3* origin, float3* direction, float3* flux) {
+                       Rng* rng, EmissionStratum stratum, float3* origin, float3* direction, float3* flux) {
     __global const Light* lights = scene->lights;
     int lightCount = scene->lightCount;
     float choice = rngNextFloat(rng);
@@ -79,7 +127,8 @@ inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cone
     }
     __global const Light* light = lights + index;
     *flux = light->power.xyz / light->selectProbability;
-    float u1 = rngNextFloat(rng), u2 = rngNextFloat(rng);
+    float2 square = emissionSquareSample(stratum, rng);
+    float u1 = square.x, u2 = square.y;
 #ifdef HAS_SPHERE_LIGHTS
     if (light->type == LIGHT_SPHERE) {
         /* Uniform point on the sphere, cosine-weighted direction: a Lambertian emitter, whose

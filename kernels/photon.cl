@@ -35,6 +35,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
     __global const KdNode* kdNodes = view->kdNodes;
     __global const float* kdMaxRadius2 = view->kdMaxRadius2;
     int kdFirstLeaf = view->kdFirstLeaf;
+    __global const float4* leafPoints = kdLeafPoints(kdNodes, kdFirstLeaf);
 #ifdef NO_DEPOSITS
     return;
 #endif
@@ -43,7 +44,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
         int end = kdNodes[leaf].first + kdNodes[leaf].count;
         float leafRadius2 = kdMaxRadius2[leaf];
         for (int i = kdNodes[leaf].first; i < end; ++i) {
-            float3 offset = point - hitPoints[i].position.xyz;
+            float3 offset = point - leafPoints[i].xyz;
             float distance2 = dot(offset, offset);
             /* Beyond every radius in the leaf, or on the other side: no update, so no response
              * (a GGX evaluation at a glossy HitPoint) is computed for it. */
@@ -72,7 +73,8 @@ __kernel void tracePhotons(SCENE_PARAMETERS __global const EmissionCone* cones, 
     float causticBoost = parameters.causticBoost;
     PathSampler sampler = randomPathSampler(rngCreate(parameters.seed, parameters.firstPhoton + id));
     float3 origin, direction, flux;
-    emitPhoton(&scene, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng, &origin, &direction, &flux);
+    EmissionStratum stratum = emissionStratum(parameters.seed, parameters.firstPhoton + id);
+    emitPhoton(&scene, cones, specularSpheres, specularSphereCount, causticBoost, &sampler.rng, stratum, &origin, &direction, &flux);
     if (flux.x == 0.0f && flux.y == 0.0f && flux.z == 0.0f) return;
 
     for (int depth = 0; depth < parameters.maxDepth; ++depth) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 namespace ppmcl {
@@ -110,6 +111,12 @@ HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, int leafSize) {
     for (size_t i = 0; i < n; ++i) ordered[i] = hitPoints[keys[i].index];
     hitPoints.swap(ordered);
     build(hitPoints, tree.nodes, 0, 0, int(n), 0, tree.depth);
+    static_assert(sizeof(KdNode) == 2 * sizeof(float4), "two leaf points to a node");
+    tree.nodes.resize(size_t(tree.nodeCount()) + (n + 1) / 2);
+    for (size_t i = 0; i < n; ++i) {
+        const float4 point{hitPoints[i].position.x, hitPoints[i].position.y, hitPoints[i].position.z, 0.0f};
+        std::memcpy(reinterpret_cast<char*>(tree.nodes.data() + tree.nodeCount()) + i * sizeof(float4), &point, sizeof(point));
+    }
     return tree;
 }
 

@@ -7,10 +7,13 @@
 namespace ppmcl {
 
 struct HitPointTree {
-    std::vector<KdNode> nodes;   // 2^(depth+1) - 1 nodes; leaves from firstLeaf on
+    // 2^(depth+1) - 1 nodes, leaves from firstLeaf on; then the HitPoints' positions, two to
+    // a node (kdLeafPoints in kernels/shared/kdtree.h), so one buffer carries both.
+    std::vector<KdNode> nodes;
     int depth = 0;               // leaves are at this level
     int firstLeaf() const { return (1 << depth) - 1; }
     int leafCount() const { return 1 << depth; }
+    int nodeCount() const { return (2 << depth) - 1; }
 };
 
 // Reorders hitPoints so every leaf holds a contiguous range of at most about leafSize.

@@ -7,6 +7,14 @@
 
 #include "geometry.h"
 
+/* The HitPoints' positions in leaf order (xyz; w unused), which the node buffer holds after
+ * the tree's 2 firstLeaf + 1 nodes, two to a node's 32 bytes: the walk tests every HitPoint
+ * of a leaf it enters against the photon but updates few, and reads these 4 to a 64-byte
+ * cache line, where a HitPoint takes 80 bytes (docs/benchmarks.md, "The photon pass"). */
+INLINE GLOBAL const float4* kdLeafPoints(GLOBAL const KdNode* nodes, int firstLeaf) {
+    return (GLOBAL const float4*)(nodes + 2 * firstLeaf + 1);
+}
+
 /* The subtree after `node` in walk order, or -1 when the walk is over. */
 INLINE int kdSkipSubtree(int node) {
     for (;;) {

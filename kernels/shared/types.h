@@ -182,7 +182,9 @@ typedef struct {
 /* HitPoint kd-tree: a complete binary tree (children of n are 2n+1, 2n+2) built by median
  * splits, so it needs no child links and can be walked without a stack. Bounds are those of
  * the HitPoint positions below; the largest current radius below lives in a separate array
- * refitted between batches. Leaves hold HitPoints [first, first + count). */
+ * refitted between batches. Leaves hold HitPoints [first, first + count). The node buffer
+ * goes on after the 2 firstLeaf + 1 nodes with the HitPoints' positions (kdLeafPoints in
+ * kdtree.h). */
 typedef struct {
     float lo[3];
     int first;
