@@ -70,18 +70,22 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 /* Where a photon takes the two numbers that place it on its light (a direction, or a point
  * of an area light): photons are taken in blocks of 4^8 by their index in the whole render,
  * and photon i of a block takes cell i of a 256 x 256 grid over [0, 1)^2 in Morton order,
- * jittered within the cell and shifted by one random offset per block (Cranley-Patterson
- * rotation). Consecutive photons, which one work-group traces one after the other on PoCL,
- * then leave in nearby directions and deposit into nearby HitPoints, whose kd-tree nodes,
- * HitPoints and statistics are still in cache (docs/benchmarks.md, "The photon pass: where
- * the time goes"). The shift makes each photon uniform on the square, so nothing is biased,
- * and the numbers of photon i depend on the seed and i alone, not on the batches. */
+ * jittered within the cell. Consecutive photons, which one work-group traces one after the
+ * other on PoCL, then leave in nearby directions and deposit into nearby HitPoints, whose
+ * kd-tree nodes, HitPoints and statistics are still in cache (docs/benchmarks.md, "The
+ * photon pass: where the time goes"). Each block XORs the cells' column and row with random
+ * masks (a random digital shift): every photon is uniform on the square, so nothing is
+ * biased, and of two photons of a block that reach one HitPoint either comes first with
+ * probability 1/2, so the per-photon rule, whose radius shrinks between them, does not favour
+ * one side of the HitPoint. The numbers of photon i depend on the seed and i alone, not on
+ * the batches. */
 #define EMISSION_BLOCK_LOG4 8
 
 typedef struct {
     uint cell;      /* the photon's cell in its block, in Morton order */
     int stratified; /* 0: both numbers independent (no block) */
-    float2 shift;   /* the block's offset */
+    uint mask;      /* the block's masks: column in bits 0-7, row in bits 8-15 */
+    uint unused;
 } EmissionStratum;
 
 inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
@@ -89,8 +93,8 @@ inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
     EmissionStratum stratum;
     stratum.cell = (uint)(photon & ((1UL << (2 * EMISSION_BLOCK_LOG4)) - 1));
     stratum.stratified = 1;
-    stratum.shift.x = rngNextFloat(&blockRng);
-    stratum.shift.y = rngNextFloat(&blockRng);
+    stratum.mask = rngNextUint(&blockRng);
+    stratum.unused = 0;
     return stratum;
 }
 
@@ -107,10 +111,11 @@ inline uint compactEvenBits(uint v) {
 inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
     float jitterX = rngNextFloat(rng), jitterY = rngNextFloat(rng);
     if (!stratum.stratified) return (float2)(jitterX, jitterY);
-    const float cellWidth = 1.0f / (float)(1 << EMISSION_BLOCK_LOG4);
-    float2 u = (float2)(((float)compactEvenBits(stratum.cell) + jitterX) * cellWidth + stratum.shift.x,
-                        ((float)compactEvenBits(stratum.cell >> 1) + jitterY) * cellWidth + stratum.shift.y);
-    u -= floor(u);
+    const uint side = 1u << EMISSION_BLOCK_LOG4;
+    const float cellWidth = 1.0f / (float)side;
+    uint column = compactEvenBits(stratum.cell) ^ (stratum.mask & (side - 1));
+    uint row = compactEvenBits(stratum.cell >> 1) ^ ((stratum.mask >> 8) & (side - 1));
+    float2 u = (float2)(((float)column + jitterX) * cellWidth, ((float)row + jitterY) * cellWidth);
     /* Rounding can carry u to exactly 1; the lights' samplers expect [0, 1). */
     return fmin(u, (float2)(0x1.fffffep-1f));
 }

@@ -125,7 +125,7 @@ __kernel void emitEach(__global const Light* lights, int lightCount, __global co
     SceneView scene = {0};
     scene.lights = lights;
     scene.lightCount = lightCount;
-    EmissionStratum independent = {0, 0, (float2)(0.0f)};
+    EmissionStratum independent = {0, 0, 0, 0};
     emitPhoton(&scene, cones, 0, 0, 1.0f, &rng, independent, &origin, &direction, &flux);
     origins[i] = (float4)(origin, 0.0f);
     directions[i] = (float4)(direction, 0.0f);
