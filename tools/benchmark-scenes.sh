@@ -5,7 +5,7 @@
 # scenes with a reference in REFS (default ../shared/refs, NAME.exr) also get the time to
 # relMSE 0.01 from `ppmcl bench --target 0.01`. Camera rays/s: pixels x eye passes over the eye
 # pass's trace time (the stochastic eye pass; the fixed one's whole pass). One run each (REPEAT=3:
-# medians of 3).
+# medians of 3). Triangles: as `ppmcl info` counts them (instances: every copy's).
 # Prints a Markdown table; takes about 5 minutes on 2 cores with the defaults.
 #   PPMCL=build/ppmcl REFS=../shared/refs RENDER_SECONDS=10 REPEAT=1 tools/benchmark-scenes.sh [SCENE.json ...]
 set -eu
@@ -41,7 +41,9 @@ import json
 d = json.load(open('$work/stats.json'))
 p = d['photon_pass_seconds']
 eye = d['eye_trace_seconds'] or d['eye_pass_seconds']
-print(d['hit_points'], d['photons_per_second'], d['photons_accepted'] / p if p else 0, $pixels * d['eye_passes'] / eye if eye else 0, $rss)
+# No photon accepted: the photon pass was skipped (nothing for photons to carry) or found nothing.
+passed = d['photons_accepted'] > 0
+print(d['hit_points'], d['photons_per_second'] if passed else -1, d['photons_accepted'] / p if passed else -1, $pixels * d['eye_passes'] / eye if eye else 0, $rss)
 ");"
     done
     target="no reference"
@@ -56,6 +58,7 @@ if not runs:
     print('| $name | ${triangles:-0} | (render failed) | | | | | |')
 else:
     m = [statistics.median(c) for c in zip(*runs)]
-    print('| $name | {:,} | {:,} | {:.2f}M | {:.1f}M | {:.1f}M | $target | {:,} MB |'.format(int('${triangles:-0}'), int(m[0]), m[1] / 1e6, m[2] / 1e6, m[3] / 1e6, int(m[4] / 1024)))
+    rate = lambda r, digits: 'no photon pass' if r < 0 else '{:.{}f}M'.format(r / 1e6, digits)
+    print('| $name | {:,} | {:,} | {} | {} | {:.1f}M | $target | {:,} MB |'.format(int('${triangles:-0}'), int(m[0]), rate(m[1], 2), rate(m[2], 1), m[3] / 1e6, int(m[4] / 1024)))
 "
 done
