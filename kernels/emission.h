@@ -68,30 +68,31 @@ inline float3 lambertianEmission(float3 surface, float3 normal, __global const f
 }
 
 /* Where a photon takes the two numbers that place it on its light (a direction, or a point
- * of an area light): photons are taken in blocks of 4^8 by their index in the whole render,
- * and photon i of a block takes cell i of a 256 x 256 grid over [0, 1)^2 in Morton order,
- * jittered within the cell. Consecutive photons, which one work-group traces one after the
- * other on PoCL, then leave in nearby directions and deposit into nearby HitPoints, whose
- * kd-tree nodes, HitPoints and statistics are still in cache (docs/benchmarks.md, "The
- * photon pass: where the time goes"). Each block XORs the cells' column and row with random
- * masks (a random digital shift): every photon is uniform on the square, so nothing is
- * biased, and of two photons of a block that reach one HitPoint either comes first with
- * probability 1/2, so the per-photon rule, whose radius shrinks between them, does not favour
- * one side of the HitPoint. The numbers of photon i depend on the seed and i alone, not on
- * the batches. */
-#define EMISSION_BLOCK_LOG4 8
-
+ * of an area light): photons are taken in blocks of 65,536 by their index in the whole
+ * render, each block a 256 x 256 grid of cells over [0, 1)^2 in 256 tiles of 16 x 16. Photon
+ * i of a block takes tile i / 256 in bit-reversed Morton order and, within it, cell i % 256 in
+ * Morton order, jittered within the cell. Consecutive photons, which one work-group traces
+ * one after the other on PoCL, then leave in nearby directions and deposit into nearby
+ * HitPoints, whose kd-tree nodes, HitPoints and statistics are still in cache
+ * (docs/benchmarks.md, "The photon pass: where the time goes"), while the tiles of a block
+ * that a render ends inside are spread over the square (in plain Morton order they were one
+ * corner of it: 2.5 % in the image sum at 300k photons, tests/test_stability.cpp's edge
+ * cases). Each block XORs the cells' column and row with random masks (a random digital
+ * shift): every photon is uniform on the square, so nothing is biased, and of two photons of
+ * a block that reach one HitPoint either comes first with probability 1/2, so the per-photon
+ * rule, whose radius shrinks between them, does not favour one side of the HitPoint. The
+ * numbers of photon i depend on the seed and i alone, not on the batches. */
 typedef struct {
-    uint cell;      /* the photon's cell in its block, in Morton order */
+    uint cell;      /* the photon's index in its block */
     int stratified; /* 0: both numbers independent (no block) */
-    uint mask;      /* the block's masks: column in bits 0-7, row in bits 8-15 */
+    uint mask;      /* the block's masks: the column's in bits 0-7, the row's in bits 8-15 */
     uint unused;
 } EmissionStratum;
 
 inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
-    Rng blockRng = rngCreate(seed ^ 0x5EEDB10CUL, photon >> (2 * EMISSION_BLOCK_LOG4));
+    Rng blockRng = rngCreate(seed ^ 0x5EEDB10CUL, photon >> 16);
     EmissionStratum stratum;
-    stratum.cell = (uint)(photon & ((1UL << (2 * EMISSION_BLOCK_LOG4)) - 1));
+    stratum.cell = (uint)(photon & 0xFFFFu);
     stratum.stratified = 1;
     stratum.mask = rngNextUint(&blockRng);
     stratum.unused = 0;
@@ -108,13 +109,19 @@ inline uint compactEvenBits(uint v) {
     return v;
 }
 
+inline uint reverseByte(uint v) {
+    v = ((v & 0xF0u) >> 4) | ((v & 0x0Fu) << 4);
+    v = ((v & 0xCCu) >> 2) | ((v & 0x33u) << 2);
+    return ((v & 0xAAu) >> 1) | ((v & 0x55u) << 1);
+}
+
 inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
     float jitterX = rngNextFloat(rng), jitterY = rngNextFloat(rng);
     if (!stratum.stratified) return (float2)(jitterX, jitterY);
-    const uint side = 1u << EMISSION_BLOCK_LOG4;
-    const float cellWidth = 1.0f / (float)side;
-    uint column = compactEvenBits(stratum.cell) ^ (stratum.mask & (side - 1));
-    uint row = compactEvenBits(stratum.cell >> 1) ^ ((stratum.mask >> 8) & (side - 1));
+    uint tile = reverseByte(stratum.cell >> 8), inTile = stratum.cell & 0xFFu;
+    uint column = ((compactEvenBits(tile) << 4) | compactEvenBits(inTile)) ^ (stratum.mask & 0xFFu);
+    uint row = ((compactEvenBits(tile >> 1) << 4) | compactEvenBits(inTile >> 1)) ^ ((stratum.mask >> 8) & 0xFFu);
+    const float cellWidth = 1.0f / 256.0f;
     float2 u = (float2)(((float)column + jitterX) * cellWidth, ((float)row + jitterY) * cellWidth);
     /* Rounding can carry u to exactly 1; the lights' samplers expect [0, 1). */
     return fmin(u, (float2)(0x1.fffffep-1f));

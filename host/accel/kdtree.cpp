@@ -84,7 +84,9 @@ HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, int leafSize) {
     HitPointTree tree;
     size_t n = hitPoints.size();
     while ((n >> tree.depth) > size_t(leafSize)) ++tree.depth;
-    tree.nodes.resize((size_t(2) << tree.depth) - 1);
+    // The nodes and, after them, the leaf points, in one allocation (growing it later would
+    // copy the nodes and leave the old block to the heap each SPPM iteration).
+    tree.nodes.resize(size_t(tree.nodeCount()) + (n + 1) / 2);
     std::array<float, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     for (const HitPoint& h : hitPoints) {
         const float p[3] = {h.position.x, h.position.y, h.position.z};
@@ -112,7 +114,6 @@ HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, int leafSize) {
     hitPoints.swap(ordered);
     build(hitPoints, tree.nodes, 0, 0, int(n), 0, tree.depth);
     static_assert(sizeof(KdNode) == 2 * sizeof(float4), "two leaf points to a node");
-    tree.nodes.resize(size_t(tree.nodeCount()) + (n + 1) / 2);
     for (size_t i = 0; i < n; ++i) {
         const float4 point{hitPoints[i].position.x, hitPoints[i].position.y, hitPoints[i].position.z, 0.0f};
         std::memcpy(reinterpret_cast<char*>(tree.nodes.data() + tree.nodeCount()) + i * sizeof(float4), &point, sizeof(point));
