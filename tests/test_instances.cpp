@@ -156,9 +156,10 @@ TEST(Instances, RenderAsTheSameMeshesFlattened) {
     ImageError noise = compareImages(testing::renderToEnd(load(reseeded)), flat);
     std::printf("3 rings, another seed against flattened: relMSE %.3g\n", noise.relMse);
     // Paths that graze a copy diverge with the placements' rounding, and the floor's photons
-    // after them: noise, of the same kind as another seed's but less of it. Measured: 1.6e-4 to
-    // 2.0e-4 against another seed's 2.7e-4 (1.2e-3 before photons were emitted in strata,
-    // kernels/emission.h, which left the grazing paths' share as it was).
+    // after them: noise, of the same kind as another seed's but less of it. Measured: 1.6e-4
+    // against another seed's 5.6e-4 (1.2e-3 before photons were emitted in strata,
+    // kernels/emission.h, which left the grazing paths' share as it was; 2.7e-4 with an
+    // earlier form of the strata).
     EXPECT_LT(error.relMse, noise.relMse);
     // A negative control: the instances' image differs from one with the copies elsewhere.
     json moved = ringScene(3, true);

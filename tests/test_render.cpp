@@ -183,7 +183,10 @@ TEST(Render, BatchSizeDoesNotChangeTheImage) {
     while (!renderer.finished()) renderer.step(b.batch);
     EXPECT_GT(renderer.stats().photonsAccepted, 0u);
     Image small = renderer.snapshot(), large = render(scene, a);
-    // Measured 3.0e-6, where another seed differs by 1.8e-4; bound 3e-5.
+    // Measured 3.0e-6 with independent photons, 2.7e-5 with the emission strata of
+    // kernels/emission.h (a batch that ends inside a block has its photons over part of the
+    // tiles, and the batch rule shrinks by each HitPoint's share), where another seed differs
+    // by 1.8e-4; bound 3e-5.
     double error = compareImages(blockMeans(small, 4), blockMeans(large, 4)).relMse;
     std::printf("4x4 block relMSE: batch 100k vs 2M %.2e\n", error);
     EXPECT_LT(error, 3e-5);
