@@ -35,11 +35,15 @@ def main():
     parser.add_argument("--rate", type=float, default=8e6, help="photons/s of one process (one device)")
     args = parser.parse_args()
     networks = {"100 Gb/s InfiniBand": (12.5e9, 2e-6), "10 Gb/s Ethernet": (1.25e9, 30e-6)}
-    # name: statistics n, HitPoints h, HitPoint tree seconds per iteration (one process, measured)
+    # name: statistics n, HitPoints h, HitPoint tree seconds per iteration on one process:
+    # sphere's measured (eye_tree_seconds / eye_passes, 8M photons in 8 iterations: 0.32 s /
+    # 8, the build, upload and refit), the others scaled by their HitPoints.
+    sphere_tree, sphere_hit_points = 0.040, 0.70 * 307200
     scenes = {
-        "sphere 640x480": (307200, 0.70 * 307200, 0.025),
-        "glasses 640x480": (307200, 0.95 * 307200, 0.030),
-        "4K (3840x2160), HitPoints in 90 % of pixels": (3840 * 2160, 0.9 * 3840 * 2160, 0.025 * 3840 * 2160 / 307200),
+        "sphere 640x480": (307200, sphere_hit_points, sphere_tree),
+        "glasses 640x480": (307200, 0.95 * 307200, sphere_tree * 0.95 * 307200 / sphere_hit_points),
+        "4K (3840x2160), HitPoints in 90 % of pixels": (3840 * 2160, 0.9 * 3840 * 2160,
+                                                         sphere_tree * 0.9 * 3840 * 2160 / sphere_hit_points),
     }
     print(f"{args.processes} processes at {args.rate / 1e6:.0f}M photons/s each\n")
     print("| scene | eye pass | network | bytes per process and batch | exchange | + tree (SPPM) | batch for < 5 % | its time |")
