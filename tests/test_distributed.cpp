@@ -199,6 +199,17 @@ TEST(SeveralDevices, BadListsAreRefusedByName) {
     EXPECT_TRUE(contains(environment.output, "PPMCL_DEVICE=all")) << environment.output;
 }
 
+TEST(SeveralProcesses, DevicesSaysWhetherThisBuildHasMpi) {
+    Finished r = runPpmcl("devices");
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+#ifdef PPMCL_MPIEXEC
+    const char* expected = "several processes (mpirun, srun): built with MPI";
+#else
+    const char* expected = "several processes (mpirun, srun): not built";
+#endif
+    EXPECT_TRUE(contains(r.output, expected)) << r.output;
+}
+
 #ifdef PPMCL_MPIEXEC
 namespace {
 
@@ -238,12 +249,6 @@ bool waitFor(const std::function<bool()>& condition, double seconds) {
 constexpr const char* kOneThread = "POCL_MAX_PTHREAD_COUNT=1";
 
 } // namespace
-
-TEST(SeveralProcesses, DevicesSaysThisBuildHasMpi) {
-    Finished r = runPpmcl("devices");
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_TRUE(contains(r.output, "several processes (mpirun, srun): built with MPI")) << r.output;
-}
 
 TEST(SeveralProcesses, TwoProcessesGiveTheOneProcessImage) {
     fs::path directory = freshDirectory("mpi-equal");
@@ -327,12 +332,6 @@ TEST(SeveralProcesses, ARankThatDiesEndsTheRunAndKeepsTheSnapshot) {
 }
 
 #else
-
-TEST(SeveralProcesses, DevicesSaysThisBuildHasNoMpi) {
-    Finished r = runPpmcl("devices");
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_TRUE(contains(r.output, "several processes (mpirun, srun): not built")) << r.output;
-}
 
 TEST(SeveralProcesses, ABuildWithoutMpiRefusesToRenderOncePerProcess) {
     fs::path directory = freshDirectory("no-mpi");

@@ -82,10 +82,9 @@ std::vector<uint64_t> splitByWeight(uint64_t total, const std::vector<double>& w
 
 void Renderer::addDevice(OpenClContext& opencl) {
     auto replica = std::make_unique<Renderer>(scene_, settings_, opencl, workGroupRequest_);
+    // Made from the lead's settings (their batch already resolved), not the device's tuning:
+    // the image must not depend on which devices took part.
     replica->replica_ = true;
-    // The lead's batch, also where a device's tuning would choose another: the image must not
-    // depend on which devices took part.
-    replica->settings_ = settings_;
     stats_.device += " + " + opencl.description().name;
     replicas_.push_back(std::move(replica));
 }
