@@ -36,28 +36,57 @@ void addDouble(std::atomic<uint64_t>& bits, double value) {
     } while (!bits.compare_exchange_weak(expected, desired, std::memory_order_relaxed));
 }
 
-// The renderer's per-photon rule on the CPU: 356,180 HitPoints (the thesis' sphere count),
-// photons landing on runs of 30 neighbours; two threads race as the two PoCL threads do.
-void HitPointUpdate(benchmark::State& state) {
-    static std::vector<AtomicHitPoint> hitPoints(356180);
+// Photons landing on runs of 30 neighbours of the thesis' sphere count of HitPoints (356,180);
+// two threads race as the two PoCL threads do. update(hitPoint, schedule) is one update.
+template <typename HitPoint, typename Update>
+void updateRuns(benchmark::State& state, Update update) {
+    static std::vector<HitPoint> hitPoints(356180);
     static RadiusSchedule schedule = makeRadiusSchedule(0.5, 0.5, CountingRule::Unit);
     std::mt19937 rng(state.thread_index());
     std::uniform_int_distribution<size_t> pick(0, hitPoints.size() - 31);
     for (auto _ : state) {
         size_t first = pick(rng);
-        for (size_t i = first; i < first + 30; ++i) {
-            AtomicHitPoint& h = hitPoints[i];
-            uint32_t k = h.count.load(std::memory_order_relaxed);
-            float radius2;
-            do {
-                radius2 = radius2AfterPhotons(k, schedule.radius2.data(), schedule.tail());
-            } while (!h.count.compare_exchange_weak(k, k + 1, std::memory_order_relaxed));
-            for (auto& component : h.sum) addDouble(component, 1.0 / radius2);
-        }
+        for (size_t i = first; i < first + 30; ++i) update(hitPoints[i], schedule);
     }
     state.SetItemsProcessed(state.iterations() * 30);
 }
+
+// The renderer's per-photon rule on the CPU: a compare-exchange on the count, three on the sums.
+void HitPointUpdate(benchmark::State& state) {
+    updateRuns<AtomicHitPoint>(state, [](AtomicHitPoint& h, const RadiusSchedule& schedule) {
+        uint32_t k = h.count.load(std::memory_order_relaxed);
+        float radius2;
+        do {
+            radius2 = radius2AfterPhotons(k, schedule.radius2.data(), schedule.tail());
+        } while (!h.count.compare_exchange_weak(k, k + 1, std::memory_order_relaxed));
+        for (auto& component : h.sum) addDouble(component, 1.0 / radius2);
+    });
+}
 BENCHMARK(HitPointUpdate)->Threads(1)->Threads(2)->UseRealTime();
+
+// The same updates with the count as a lock: one compare-exchange takes the HitPoint (its top
+// bit set), plain additions, one store gives it back with k + 1. What the three
+// compare-exchanges on the sums cost.
+struct LockedHitPoint {
+    std::atomic<uint32_t> count{0};
+    double sum[3] = {};
+};
+
+void HitPointUpdateLocked(benchmark::State& state) {
+    constexpr uint32_t kLocked = 0x80000000u;
+    updateRuns<LockedHitPoint>(state, [](LockedHitPoint& h, const RadiusSchedule& schedule) {
+        for (;;) {
+            uint32_t k = h.count.load(std::memory_order_relaxed);
+            if (k & kLocked) continue;
+            float radius2 = radius2AfterPhotons(k, schedule.radius2.data(), schedule.tail());
+            if (!h.count.compare_exchange_weak(k, k | kLocked, std::memory_order_acquire)) continue;
+            for (double& component : h.sum) component += 1.0 / radius2;
+            h.count.store(k + 1, std::memory_order_release);
+            return;
+        }
+    });
+}
+BENCHMARK(HitPointUpdateLocked)->Threads(1)->Threads(2)->UseRealTime();
 
 // The kd-tree walk of kernels/shared/kdtree.h over HitPoints on a floor, every radius 0.01.
 void KdTreeQuery(benchmark::State& state) {
@@ -86,9 +115,14 @@ void KdTreeBuild(benchmark::State& state) {
     std::vector<HitPoint> pixels(640 * 480);
     for (int y = 0; y < 480; ++y)
         for (int x = 0; x < 640; ++x) pixels[size_t(y) * 640 + x].position = float4{(x - 320) / 40.0f, 0, (y - 100) / 20.0f, 0};
+    // As the renderer does: the HitPoints copied into the same vector, the tree built in the
+    // same memory every iteration.
+    std::vector<HitPoint> points;
+    HitPointTree tree;
+    HitPointTreeBuilder builder;
     for (auto _ : state) {
-        std::vector<HitPoint> points = pixels;
-        HitPointTree tree = buildHitPointTree(points);
+        points.assign(pixels.begin(), pixels.end());
+        builder.build(points, tree);
         benchmark::DoNotOptimize(tree.nodes.data());
     }
     state.SetItemsProcessed(state.iterations() * int64_t(pixels.size()));

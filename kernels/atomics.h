@@ -14,8 +14,7 @@ inline void atomicAddFloat(volatile __global float* address, float value) {
     } while (current != expected.bits);
 }
 
-inline void atomicAddFloat3(volatile __global float4* address, float3 value) {
-    volatile __global float* components = (volatile __global float*)address;
+inline void atomicAddFloat3(volatile __global float* components, float3 value) {
     atomicAddFloat(components + 0, value.x);
     atomicAddFloat(components + 1, value.y);
     atomicAddFloat(components + 2, value.z);
@@ -43,9 +42,9 @@ inline void atomicAddDouble3(volatile __global ulong* address, float3 value) {
 /* Adds to the HitPoint's batch sum in the widest precision the device offers. */
 #define ADD_TO_BATCH_SUM(state, value) ADD_TO_BATCH_SUM_IMPL(state, value)
 #ifdef ACCUMULATE_DOUBLE
-#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddDouble3((volatile __global ulong*)(state)->batchFluxWide, value)
+#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddDouble3((volatile __global ulong*)(state)->batchFluxBits, value)
 #else
-#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddFloat3(&(state)->batchFlux, value)
+#define ADD_TO_BATCH_SUM_IMPL(state, value) atomicAddFloat3((volatile __global float*)(state)->batchFluxBits, value)
 #endif
 
 #endif

@@ -2,15 +2,16 @@
  * work-item), the per-photon rule's reset of its drained sums, and the kd-tree refit that
  * makes every node carry the largest current radius below it. */
 #include "atomics.h"
+#include "hitpoint_update.h"
 #include "shared/estimator.h"
 #include "shared/types.h"
 
 inline float3 batchSum(__global const HitPointState* state) {
 #ifdef ACCUMULATE_DOUBLE
-    return (float3)((float)as_double(state->batchFluxWide[0]), (float)as_double(state->batchFluxWide[1]),
-                    (float)as_double(state->batchFluxWide[2]));
+    return (float3)((float)as_double(state->batchFluxBits[0]), (float)as_double(state->batchFluxBits[1]),
+                    (float)as_double(state->batchFluxBits[2]));
 #else
-    return state->batchFlux.xyz;
+    return vload3(0, (__global const float*)state->batchFluxBits);
 #endif
 }
 
@@ -36,10 +37,10 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
     __global HitPointState* state = states + i;
 #if defined(UPDATE_PER_PHOTON) && defined(ACCUMULATE_DOUBLE)
     for (int c = 0; c < 3; ++c)
-        totals[4 * i + c] = as_ulong(as_double(totals[4 * i + c]) + as_double(state->batchFluxWide[c]));
+        totals[4 * i + c] = as_ulong(as_double(totals[4 * i + c]) + as_double(state->batchFluxBits[c]));
 #elif defined(UPDATE_PER_PHOTON)
     __global float* pairs = (__global float*)(totals + 4 * i);
-    float batch[3] = {state->batchFlux.x, state->batchFlux.y, state->batchFlux.z};
+    __global const float* batch = (__global const float*)state->batchFluxBits;
     for (int c = 0; c < 3; ++c) addCompensated(pairs + c, pairs + 3 + c, batch[c]);
 #endif
 #ifdef UPDATE_BATCH
@@ -61,16 +62,7 @@ __kernel void endBatch(__global HitPointState* states, uint hitPointCount, float
     }
     state->batchCount = 0;
 #endif
-    state->batchFlux = (float4)(0.0f);
-    for (int c = 0; c < 3; ++c) state->batchFluxWide[c] = 0;
-}
-
-inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
-#ifdef UPDATE_PER_PHOTON
-    return perPhotonRadius2(state->radius2, state->count, radius2Table, schedule);
-#else
-    return state->radius2;
-#endif
+    for (int c = 0; c < 4; ++c) state->batchFluxBits[c] = 0;
 }
 
 __kernel void refitLeaves(__global const KdNode* kdNodes, __global float* kdMaxRadius2,
@@ -96,7 +88,7 @@ __kernel void refitLevel(__global float* kdMaxRadius2, int firstNode, int nodeCo
 
 /* Several devices and processes (host/render/replicas.cpp): each statistics' batch sums out to
  * the host, to be added over all of them, and the sums back in, 16 to 28 bytes a statistics
- * rather than the 80 of a HitPointState. counts: the per-photon rule's running count (the host
+ * rather than the 64 of a HitPointState. counts: the per-photon rule's running count (the host
  * takes off the count the batch began with), the batch rule's batchCount. flux: 3 per
  * statistics, IEEE doubles as bits where the device sums in double, else floats as bits in
  * the low half. */
@@ -109,12 +101,10 @@ __kernel void exportBatchSums(__global const HitPointState* states, uint stateCo
     counts[i] = states[i].batchCount;
 #endif
 #ifdef ACCUMULATE_DOUBLE
-    for (int c = 0; c < 3; ++c) flux[3 * i + c] = states[i].batchFluxWide[c];
+    for (int c = 0; c < 3; ++c) flux[3 * i + c] = states[i].batchFluxBits[c];
 #else
-    float4 sum = states[i].batchFlux;
-    flux[3 * i] = as_uint(sum.x);
-    flux[3 * i + 1] = as_uint(sum.y);
-    flux[3 * i + 2] = as_uint(sum.z);
+    __global const uint* sum = (__global const uint*)states[i].batchFluxBits;
+    for (int c = 0; c < 3; ++c) flux[3 * i + c] = sum[c];
 #endif
 }
 
@@ -128,9 +118,10 @@ __kernel void importBatchSums(__global HitPointState* states, uint stateCount, _
     states[i].batchCount = counts[i];
 #endif
 #ifdef ACCUMULATE_DOUBLE
-    for (int c = 0; c < 3; ++c) states[i].batchFluxWide[c] = flux[3 * i + c];
+    for (int c = 0; c < 3; ++c) states[i].batchFluxBits[c] = flux[3 * i + c];
 #else
-    states[i].batchFlux = (float4)(as_float((uint)flux[3 * i]), as_float((uint)flux[3 * i + 1]), as_float((uint)flux[3 * i + 2]), 0.0f);
+    __global uint* sum = (__global uint*)states[i].batchFluxBits;
+    for (int c = 0; c < 3; ++c) sum[c] = (uint)flux[3 * i + c];
 #endif
 }
 

@@ -219,9 +219,10 @@ inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cone
         }
         float3 tangent, bitangent;
         orthonormalBasis(along, &tangent, &bitangent);
-        float radius = discRadius * sqrt(u1), phi = 2.0f * PI_F * u2;
+        float radius = discRadius * sqrt(u1), sinPhi, cosPhi;
+        sinCosOfTurns(u2, &sinPhi, &cosPhi);
         *origin = light->sceneSphere.xyz - along * (2.0f * light->sceneSphere.w) +
-                  (tangent * cos(phi) + bitangent * sin(phi)) * radius;
+                  (tangent * cosPhi + bitangent * sinPhi) * radius;
         *direction = travel;
         return;
     }

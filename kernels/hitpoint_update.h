@@ -10,6 +10,15 @@
 #include "shared/estimator.h"
 #include "shared/types.h"
 
+/* The radius photons are accepted within now, under the rule the program was built for. */
+inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
+#ifdef UPDATE_PER_PHOTON
+    return perPhotonRadius2(state->radius2, state->count, radius2Table, schedule);
+#else
+    return state->radius2;
+#endif
+}
+
 inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
                            __global const float* radius2Table, ScheduleTail schedule) {
 #ifdef UPDATE_PER_PHOTON

@@ -44,11 +44,16 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
         int end = kdNodes[leaf].first + kdNodes[leaf].count;
         float leafRadius2 = kdMaxRadius2[leaf];
         for (int i = kdNodes[leaf].first; i < end; ++i) {
-            float3 offset = point - leafPoints[i].xyz;
+            float4 leafPoint = leafPoints[i];
+            float3 offset = point - leafPoint.xyz;
             float distance2 = dot(offset, offset);
             /* Beyond every radius in the leaf, or on the other side: no update, so no response
-             * (a GGX evaluation at a glossy HitPoint) is computed for it. */
+             * (a GGX evaluation at a glossy HitPoint) is computed for it. (Testing the
+             * HitPoint's own radius first, from its statistics, was no faster.) */
             if (distance2 > leafRadius2 || dot(hitPoints[i].normal.xyz, facing) <= NORMAL_COSINE_MIN) continue;
+            /* The statistics' index comes with the position, not from the HitPoint's second
+             * cache line. */
+            __global HitPointState* state = view->states + kdLeafState(leafPoint.w);
             float3 weight = hitPoints[i].weight.xyz * hitPointResponse(hitPoints + i, materials, -direction);
 #ifdef HAS_SHADING_NORMALS
             /* The photons' density counts flux per area, cos with the geometric normal; the
@@ -56,7 +61,7 @@ inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 
             weight = weight * (fabs(dot(direction, decodeOctahedral(hitPoints[i].shadingNormal))) /
                                fmax(fabs(dot(direction, hitPoints[i].normal.xyz)), 1e-4f));
 #endif
-            updateHitPoint(view->states + hitPoints[i].state, distance2, flux * weight, view->radius2Table, view->schedule);
+            updateHitPoint(state, distance2, flux * weight, view->radius2Table, view->schedule);
         }
     }
 }

@@ -27,9 +27,13 @@ inline HitPointState perPhotonState(float initialRadius2 = 1.0f) {
 }
 
 inline double batchSum(const HitPointState& state, int channel) {
-    if (!doubleSums()) return (&state.batchFlux.x)[channel];
+    if (!doubleSums()) {
+        float value;
+        std::memcpy(&value, reinterpret_cast<const char*>(state.batchFluxBits) + channel * sizeof value, sizeof value);
+        return value;
+    }
     double value;
-    std::memcpy(&value, &state.batchFluxWide[channel], sizeof value);
+    std::memcpy(&value, &state.batchFluxBits[channel], sizeof value);
     return value;
 }
 

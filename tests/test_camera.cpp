@@ -110,6 +110,29 @@ TEST(Camera, InverseErfMatchesDouble) {
     EXPECT_LT(worst, 1e-5);
 }
 
+// The sampled angles' sin and cos (optics.h), over every float step of a fine grid of turns
+// in [-1, 1], the quarter turns included: within 2 float ulp of 1 of the double result, and
+// sin^2 + cos^2 = 1 as closely, so sampled directions stay unit.
+TEST(Camera, SinCosOfTurnsMatchesDouble) {
+    const double pi = 3.14159265358979323846;
+    double worst = 0, worstAt = 0, worstNorm = 0;
+    for (int i = -400000; i <= 400000; ++i) {
+        float turns = float(i / 400000.0);
+        float sine, cosine;
+        sinCosOfTurns(turns, &sine, &cosine);
+        double error = std::max(std::fabs(sine - std::sin(2 * pi * double(turns))), std::fabs(cosine - std::cos(2 * pi * double(turns))));
+        if (error > worst) worst = error, worstAt = turns;
+        worstNorm = std::max(worstNorm, std::fabs(double(sine) * sine + double(cosine) * cosine - 1.0));
+    }
+    std::printf("sinCosOfTurns: largest error %.3g at %.7f turns, |sin^2 + cos^2 - 1| up to %.3g\n", worst, worstAt, worstNorm);
+    EXPECT_LT(worst, 2 * 1.2e-7);
+    EXPECT_LT(worstNorm, 4 * 1.2e-7);
+    float sine, cosine;
+    sinCosOfTurns(0.25f, &sine, &cosine);
+    EXPECT_EQ(sine, 1.0f);
+    EXPECT_EQ(cosine, 0.0f);
+}
+
 // Each filter's offsets, from 1e6 fixed-seed uniform u: the KS distance to the analytic CDF
 // below its 1e-3 critical value, every offset within the radius, the variance within 1 %; and
 // on a grid of u, the offset equal to the exact inverse CDF (in double) within 1e-5 pixels.

@@ -123,7 +123,6 @@ void Renderer::beginOn(const Renderer* lead) {
             deviceTotals_ = upload("per-pixel totals", std::vector<cl_ulong>(deviceDrains() ? 4 * pixels : 0, 0), CL_MEM_READ_WRITE);
             eyeOutput_ = opencl_.createBuffer("the eye pass's HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_WRITE);
             hitPointBuffer_ = opencl_.createBuffer("HitPoints", pixels * sizeof(HitPoint), CL_MEM_READ_ONLY);
-            eyeSlots_.resize(pixels);
             if (!grouped() && !replica_) stochasticEyePass(); // else sharedStochasticEyePass, below
         } else if (tracesEyePass()) {
             fixedEyePass();
@@ -193,29 +192,33 @@ void Renderer::fixedEyePass() {
 }
 
 // One SPPM iteration's HitPoints: at most one per pixel, each in its pixel's slot, so they
-// come back in pixel order and need no sort.
+// come back in pixel order and need no sort. Read into slots, or left in eyeOutput_ if null.
 void Renderer::traceEyePixels(size_t firstPixel, size_t pixelEnd, HitPoint* slots) {
     cl::CommandQueue& queue = opencl_.queue();
-    size_t pixels = eyeSlots_.size();
+    size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
     setKernelArguments(eyeKernel_.kernel, sceneBuffers_, camera_, eyeOutput_, eyeCounter_, emission_, stateBuffer_,
                        eyePassParameters(cl_uint(settings_.firstSample + stats_.eyePasses), cl_uint(pixels),
                                          settings_.initialRadius > 0 ? 0.0f : float(settings_.radiusFootprints), firstPixel, pixelEnd));
     enqueueKernel(queue, eyeKernel_, pixelEnd - firstPixel);
-    if (pixelEnd > firstPixel)
+    if (slots && pixelEnd > firstPixel)
         queue.enqueueReadBuffer(eyeOutput_, CL_TRUE, firstPixel * sizeof(HitPoint), (pixelEnd - firstPixel) * sizeof(HitPoint),
                                 slots + firstPixel);
 }
 
 void Renderer::stochasticEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
-    size_t pixels = eyeSlots_.size();
+    size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
     auto start = Clock::now();
-    traceEyePixels(0, pixels, eyeSlots_.data());
+    traceEyePixels(0, pixels, nullptr);
+    // Mapped, not read: on a CPU device the slots are host memory already, and a read would
+    // copy 80 bytes a pixel every iteration only for the HitPoints to be copied out again.
+    auto* slots = static_cast<const HitPoint*>(queue.enqueueMapBuffer(eyeOutput_, CL_TRUE, CL_MAP_READ, 0, pixels * sizeof(HitPoint)));
     stats_.eyeTraceSeconds += secondsSince(start);
     start = Clock::now();
     hitPoints_.clear();
-    for (const HitPoint& h : eyeSlots_)
-        if (h.pixel >= 0) hitPoints_.push_back(h);
+    for (size_t p = 0; p < pixels; ++p)
+        if (slots[p].pixel >= 0) hitPoints_.push_back(slots[p]);
+    queue.enqueueUnmapMemObject(eyeOutput_, const_cast<HitPoint*>(slots));
     keepReachable();
     if (!hitPoints_.empty()) {
         uploadTree();
@@ -246,7 +249,7 @@ void Renderer::keepReachable() {
 }
 
 void Renderer::uploadTree() {
-    tree_ = buildHitPointTree(hitPoints_);
+    treeBuilder_.build(hitPoints_, tree_);
     uploadTreeNodes();
 }
 
@@ -261,17 +264,21 @@ void Renderer::uploadTreeNodes() {
 }
 
 void Renderer::uploadHitPoints() {
-    uploadTree();
+    treeBuilder_.build(hitPoints_, tree_);
     // Statistics per HitPoint, in the tree's order.
     states_.assign(hitPoints_.size(), HitPointState{});
     for (size_t i = 0; i < hitPoints_.size(); ++i) {
         hitPoints_[i].state = int(i);
+        tree_.setLeafState(i, int(i));
         states_[i].radius2 = settings_.initialRadius > 0 ? float(settings_.initialRadius * settings_.initialRadius)
                                                          : autoInitialRadius2(hitPoints_[i].normal.w, float(settings_.radiusFootprints));
     }
+    uploadTreeNodes();
     createHitPointBuffers();
     refitTree();
 }
+
+static_assert(sizeof(HitPointState) == 64, "a photon's update touches one cache line (kernels/shared/types.h)");
 
 void Renderer::createHitPointBuffers() {
     hitPointBuffer_ = upload("HitPoints", hitPoints_);

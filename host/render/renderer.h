@@ -155,11 +155,12 @@ private:
 
     Bvh bvh_;
     HitPointTree tree_;
+    HitPointTreeBuilder treeBuilder_; // its memory is reused by every SPPM iteration's tree
     RadiusSchedule schedule_;
     std::vector<HitPoint> hitPoints_;
     mutable std::vector<HitPointState> states_;
     mutable bool statesStale_ = false;
-    std::vector<HitPoint> eyeSlots_;          // the stochastic eye pass's output, one slot per pixel
+    std::vector<HitPoint> eyeSlots_;          // a shared stochastic eye pass's output, one slot per pixel
     std::unique_ptr<Reachability> reachability_;
     double powerUnit_ = 1;                    // W per device power unit (EmissionGuide::powerUnit)
     int directSamples_ = 0;                   // calls of the direct kernel, each one sample per HitPoint

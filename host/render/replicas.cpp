@@ -214,7 +214,8 @@ void Renderer::shareEyePass() {
 // made and are added when an image is taken (summedOverDevices).
 void Renderer::sharedStochasticEyePass() {
     std::vector<Renderer*> devices = localDevices();
-    size_t pixels = eyeSlots_.size();
+    size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
+    eyeSlots_.resize(pixels); // every device's share is read into its stretch of the slots
     auto start = Clock::now();
     auto processShare = [&](size_t total) -> std::pair<size_t, size_t> {
         if (!exchange_) return {0, total};
@@ -277,9 +278,11 @@ void Renderer::sharedStochasticEyePass() {
     }
     hitPoints_ = std::move(hitPoints);
     keepReachable();
-    HitPointTree tree;
-    if (!hitPoints_.empty()) tree = buildHitPointTree(hitPoints_);
-    for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree, radius2);
+    if (hitPoints_.empty())
+        tree_ = HitPointTree{};
+    else
+        treeBuilder_.build(hitPoints_, tree_);
+    for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree_, radius2);
     stats_.treeSeconds += secondsSince(start);
     start = Clock::now();
     auto [firstHitPoint, hitPointCount] = processShare(hitPoints_.size());
@@ -348,7 +351,7 @@ void Renderer::adoptEyePass(const std::vector<HitPoint>& hitPoints, const HitPoi
 
 // The tree of the HitPoints now in hitPoints_, refitted to the radii now on the device.
 void Renderer::adoptHitPoints(const HitPointTree& tree) {
-    tree_ = tree;
+    if (&tree != &tree_) tree_ = tree;
     stats_.hitPoints = hitPoints_.size();
     stats_.eyePasses += 1;
     if (!hitPoints_.empty()) {

@@ -6,6 +6,7 @@
 #define PPMCL_CAMERA_H
 
 #include "inverse_erf.h"
+#include "optics.h"
 #include "types.h"
 
 /* Separable pixel filters, in pixels from the pixel centre:
@@ -43,20 +44,21 @@ INLINE float filterOffset(int filter, float u) {
  * strata compact. Returns the point as (x, y). */
 INLINE void concentricDisc(float u, float v, float* x, float* y) {
     float a = 2.0f * u - 1.0f, b = 2.0f * v - 1.0f;
-    const float quarterPi = 0.78539816340f;
-    float radius, angle;
+    float radius, turns; /* the angle, in turns: an eighth of a turn is pi / 4 */
     if (a == 0.0f && b == 0.0f) {
         radius = 0.0f;
-        angle = 0.0f;
+        turns = 0.0f;
     } else if (fabs(a) > fabs(b)) {
         radius = a;
-        angle = quarterPi * (b / a);
+        turns = 0.125f * (b / a);
     } else {
         radius = b;
-        angle = 2.0f * quarterPi - quarterPi * (a / b);
+        turns = 0.25f - 0.125f * (a / b);
     }
-    *x = radius * cos(angle);
-    *y = radius * sin(angle);
+    float sine, cosine;
+    sinCosOfTurns(turns, &sine, &cosine);
+    *x = radius * cosine;
+    *y = radius * sine;
 }
 
 /* The ray through raster point (rasterX, rasterY) in [0, width) x [0, height), row 0 at the

@@ -61,10 +61,11 @@ INLINE float3 sampleEnvironment(GLOBAL const Light* light, GLOBAL const TextureI
     int x = texel - image->first - y * width;
     float rowProbability = texels[rows + y].w - (y > 0 ? texels[rows + y - 1].w : 0.0f);
     float columnProbability = texels[texel].w - (x > 0 ? texels[texel - 1].w : 0.0f);
-    float phi = 2.0f * PI_F * ((float)x + u1) / (float)width, theta = PI_F * ((float)y + u2) / (float)height;
-    float sinTheta = sin(theta);
+    float sinPhi, cosPhi, sinTheta, cosTheta;
+    sinCosOfTurns(((float)x + u1) / (float)width, &sinPhi, &cosPhi);
+    sinCosOfTurns(0.5f * ((float)y + u2) / (float)height, &sinTheta, &cosTheta); /* theta in [0, pi] */
     *density = sinTheta > 0.0f ? rowProbability * columnProbability * (float)(width * height) / (2.0f * PI_F * PI_F * sinTheta) : 0.0f;
-    return MAKE_FLOAT3(sinTheta * sin(phi), cos(theta), -sinTheta * cos(phi));
+    return MAKE_FLOAT3(sinTheta * sinPhi, cosTheta, -sinTheta * cosPhi);
 }
 
 #endif

@@ -7,13 +7,22 @@
 
 #include "geometry.h"
 
-/* The HitPoints' positions in leaf order (xyz; w unused), which the node buffer holds after
+/* The HitPoints' positions in leaf order (xyz; w: the index of its statistics, HitPoint.state,
+ * by kdStateBits), which the node buffer holds after
  * the tree's 2 firstLeaf + 1 nodes, two to a node's 32 bytes: the walk tests every HitPoint
  * of a leaf it enters against the photon but updates few, and reads these 4 to a 64-byte
- * cache line, where a HitPoint takes 80 bytes (docs/benchmarks.md, "The photon pass"). */
+ * cache line, where a HitPoint takes 80 bytes, then the statistics for their current radius (docs/benchmarks.md, "The photon pass"). */
 INLINE GLOBAL const float4* kdLeafPoints(GLOBAL const KdNode* nodes, int firstLeaf) {
     return (GLOBAL const float4*)(nodes + 2 * firstLeaf + 1);
 }
+
+/* A statistics index as the bits of a float of at least 1: its plain bits are a subnormal,
+ * and so would be the square of a tiny float, which the vector arithmetic on a leaf point
+ * computes in its unused w lane; on x86 every subnormal result costs a microcode assist (the
+ * photon pass ran 10-20 % slower). Indices below 2^30 stay finite. */
+#define KD_STATE_BIAS 0x3F800000u
+INLINE float kdStateBits(uint state) { return as_float(state + KD_STATE_BIAS); }
+INLINE int kdLeafState(float bits) { return (int)(as_uint(bits) - KD_STATE_BIAS); }
 
 /* The subtree after `node` in walk order, or -1 when the walk is over. */
 INLINE int kdSkipSubtree(int node) {

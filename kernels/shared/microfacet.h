@@ -93,8 +93,9 @@ INLINE float3 sampleGgxVisibleNormal(float3 wo, float alpha, float u1, float u2)
                     ? MAKE_FLOAT3(-stretched.y, stretched.x, 0.0f) * (1.0f / sqrt(lengthSquared))
                     : MAKE_FLOAT3(1.0f, 0.0f, 0.0f);
     float3 t2 = cross(stretched, t1);
-    float radius = sqrt(u1), phi = 2.0f * PI_F * u2;
-    float p1 = radius * cos(phi), p2 = radius * sin(phi);
+    float radius = sqrt(u1), sinPhi, cosPhi;
+    sinCosOfTurns(u2, &sinPhi, &cosPhi);
+    float p1 = radius * cosPhi, p2 = radius * sinPhi;
     /* The disk's half behind the stretched wo is foreshortened by (1 + cos) / 2. */
     float blend = 0.5f * (1.0f + stretched.z);
     p2 = (1.0f - blend) * sqrt(fmax(0.0f, 1.0f - p1 * p1)) + blend * p2;

@@ -213,13 +213,13 @@ typedef struct {
  * the batch sum accumulates phi / R^2(k) (the invariant u = tau / R^2 of PPM-MATH.md), drained
  * on the device after every batch into per-HitPoint totals (kernels/batch.cl). Batch rule: count = photons accepted before this
  * batch, batchCount and the batch sum = M and tau_M of this batch, radius2 and flux = R^2 and
- * tau. The batch sum is batchFluxWide (IEEE doubles, as bits) where the device has fp64 and
- * 64-bit atomics (ACCUMULATE_DOUBLE), else the float batchFlux: a float sum of 10^6 photons at
- * one HitPoint loses about 0.1 % (tests/test_stability.cpp). */
+ * tau. The batch sum is in batchFluxBits: three IEEE doubles where the device has fp64 and
+ * 64-bit atomics (ACCUMULATE_DOUBLE), else three floats in its first 12 bytes (a float sum of
+ * 10^6 photons at one HitPoint loses about 0.1 %: tests/test_stability.cpp). 64 bytes, so
+ * what a photon's update reads and writes (the sum, count, radius2) is one cache line. */
 typedef struct {
-    float4 batchFlux;
+    ulong batchFluxBits[4];
     float4 flux;
-    ulong batchFluxWide[4];
     uint count;
     uint batchCount;
     /* Batch rule: R^2. Per-photon rule: R0^2, by which the unit schedule R^2(k) / R0^2 is

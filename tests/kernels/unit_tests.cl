@@ -97,12 +97,13 @@ __kernel void feedOneHitPoint(__global HitPointState* state, float distance2, fl
 /* As if m photons of the given flux had arrived in this batch (the batch rule's sums). */
 __kernel void addBatch(__global HitPointState* state, uint m, float4 flux) {
     state->batchCount += m;
-#ifdef ACCUMULATE_DOUBLE
     float components[3] = {flux.x, flux.y, flux.z};
+#ifdef ACCUMULATE_DOUBLE
     for (int c = 0; c < 3; ++c)
-        state->batchFluxWide[c] = as_ulong(as_double(state->batchFluxWide[c]) + (double)components[c] * m);
+        state->batchFluxBits[c] = as_ulong(as_double(state->batchFluxBits[c]) + (double)components[c] * m);
 #else
-    state->batchFlux += flux * (float)m;
+    __global float* sum = (__global float*)state->batchFluxBits;
+    for (int c = 0; c < 3; ++c) sum[c] += components[c] * (float)m;
 #endif
 }
 
