@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <system_error>
 #include <thread>
 #include <utility>
 
@@ -80,7 +81,13 @@ void forStretches(size_t n, Fn fn) {
     size_t threads = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 8);
     if (n < 65536 || threads == 1) return fn(size_t(0), n);
     std::vector<std::thread> workers;
-    for (size_t t = 1; t < threads; ++t) workers.emplace_back(fn, n * t / threads, n * (t + 1) / threads);
+    for (size_t t = 1; t < threads; ++t) {
+        try {
+            workers.emplace_back(fn, n * t / threads, n * (t + 1) / threads);
+        } catch (const std::system_error&) { // no thread to be had: this one does the stretch
+            fn(n * t / threads, n * (t + 1) / threads);
+        }
+    }
     fn(size_t(0), n / threads);
     for (std::thread& w : workers) w.join();
 }

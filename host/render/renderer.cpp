@@ -209,6 +209,7 @@ void Renderer::stochasticEyePass() {
     cl::CommandQueue& queue = opencl_.queue();
     size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
     auto start = Clock::now();
+    hitPoints_.reserve(pixels); // so nothing below throws while the slots are mapped
     traceEyePixels(0, pixels, nullptr);
     // Mapped, not read: on a CPU device the slots are host memory already, and a read would
     // copy 80 bytes a pixel every iteration only for the HitPoints to be copied out again.
@@ -403,9 +404,11 @@ std::string Renderer::hostMemoryShortage(const char* stage) const {
     size_t pixels = size_t(scene_.camera.width) * scene_.camera.height;
     std::string need;
     if (stochastic()) {
-        // What begin() holds per pixel on the host: statistics, the eye pass's slots and its
-        // HitPoints, and the largest zeroed upload (the totals).
-        size_t perPixel = sizeof(HitPointState) + 2 * sizeof(HitPoint) + 4 * sizeof(cl_ulong);
+        // What begin() holds per pixel on the host: statistics, the HitPoints and the tree
+        // builder's reordered copy, positions and sort keys (HitPointTreeBuilder), and the
+        // largest zeroed upload (the totals).
+        size_t perPixel = sizeof(HitPointState) + 2 * sizeof(HitPoint) + sizeof(float4) + 2 * sizeof(HitPointTreeBuilder::Key) +
+                          4 * sizeof(cl_ulong);
         need = "cannot allocate " + std::to_string((pixels * perPixel + (1 << 20) - 1) >> 20) + " MiB for ";
     }
     std::string hitPoints = hitPoints_.empty() ? "" : ", " + std::to_string(hitPoints_.size()) + " HitPoints of " +
