@@ -18,6 +18,13 @@ inline OpenClContext& context() {
 // Batch sums are doubles where the device allows (ACCUMULATE_DOUBLE), as in the renderer.
 inline bool doubleSums() { return context().description().fp64 && context().description().int64Atomics; }
 
+// The two forms of a HitPoint update (kernels/hitpoint_update.h): an atomic per field, as on
+// GPUs, or the fields under the statistics' lock word, as on CPU devices. Each update test
+// runs both on the test device, whatever its type.
+enum class UpdateForm { Exchange, Locked };
+inline std::string updateFormOptions(UpdateForm form) { return form == UpdateForm::Locked ? " -D UPDATE_LOCKED" : ""; }
+inline std::string updateFormName(UpdateForm form) { return form == UpdateForm::Locked ? "Locked" : "Exchange"; }
+
 // Statistics for the per-photon rule: R^2(k) = radius2 x the schedule's table, so 1 leaves a
 // table made for the R0 under test as it is.
 inline HitPointState perPhotonState(float initialRadius2 = 1.0f) {

@@ -285,11 +285,11 @@ TEST(Kernels, TreeQueryOnDeviceMatchesBruteForce) {
 }
 
 // Many work-items race for one HitPoint; the result must be the sequential rule's.
-class PerPhotonUpdate : public ::testing::TestWithParam<CountingRule> {};
+class PerPhotonUpdate : public ::testing::TestWithParam<std::tuple<CountingRule, UpdateForm>> {};
 
-TEST_P(PerPhotonUpdate, ConcurrentCompareExchangeMatchesSequentialReference) {
-    CountingRule counting = GetParam();
-    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");
+TEST_P(PerPhotonUpdate, ConcurrentUpdatesMatchSequentialReference) {
+    auto [counting, form] = GetParam();
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON" + updateFormOptions(form));
     cl::Kernel feed(program, "feedOneHitPoint");
     const double r0 = 0.5, alpha = 0.5;
     RadiusSchedule schedule = makeRadiusSchedule(r0, alpha, counting);
@@ -316,13 +316,21 @@ TEST_P(PerPhotonUpdate, ConcurrentCompareExchangeMatchesSequentialReference) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Counting, PerPhotonUpdate, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+std::string countingAndFormName(const ::testing::TestParamInfo<std::tuple<CountingRule, UpdateForm>>& info) {
+    return std::string(std::get<0>(info.param) == CountingRule::Unit ? "Unit" : "Alpha") + updateFormName(std::get<1>(info.param));
+}
 
-class BatchUpdate : public ::testing::TestWithParam<CountingRule> {};
+INSTANTIATE_TEST_SUITE_P(Counting, PerPhotonUpdate,
+                         ::testing::Combine(::testing::Values(CountingRule::Unit, CountingRule::Alpha),
+                                            ::testing::Values(UpdateForm::Exchange, UpdateForm::Locked)),
+                         countingAndFormName);
+
+class BatchUpdate : public ::testing::TestWithParam<std::tuple<CountingRule, UpdateForm>> {};
 
 TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
-    CountingRule counting = GetParam();
-    cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : ""));
+    auto [counting, form] = GetParam();
+    cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : "") +
+                                               updateFormOptions(form));
     cl::Kernel feed(program, "feedOneHitPoint"), endBatch(program, "endBatch");
     const double r0 = 0.5, alpha = 0.7;
     std::vector<float> table(1, 1.0f);
@@ -353,7 +361,10 @@ TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
     EXPECT_NEAR(result.flux.z / double(tau), 1.0, 1e-4);
 }
 
-INSTANTIATE_TEST_SUITE_P(Counting, BatchUpdate, ::testing::Values(CountingRule::Unit, CountingRule::Alpha));
+INSTANTIATE_TEST_SUITE_P(Counting, BatchUpdate,
+                         ::testing::Combine(::testing::Values(CountingRule::Unit, CountingRule::Alpha),
+                                            ::testing::Values(UpdateForm::Exchange, UpdateForm::Locked)),
+                         countingAndFormName);
 
 TEST(RadiusSchedule, TableAndTailMatchTheClosedForm) {
     for (CountingRule counting : {CountingRule::Unit, CountingRule::Alpha})
@@ -598,15 +609,19 @@ TEST(Kernels, GuidedBounceCarriesTheCosineWeightIntoEveryRegion) {
 }
 
 // The per-photon rule under real contention. RACE_WINDOW_FOR_TESTS makes each work-item hold
-// the count it read until another work-item takes it, so the compare-exchange loses and the
-// retry path runs (without it PoCL loses about 5 exchanges in 4M); COUNT_LOST_EXCHANGES_FOR_TESTS
-// counts the losses. Photons at a fixed distance d are accepted while d^2 <= R^2(k), so the
-// sequential algorithm stops at exactly `stop` photons, whatever their order, with the sum of
-// 1 / R^2(k) over k < stop. An update that accepts against a count it read before another
-// work-item took it (a read, then atomic_inc) overshoots the count and sums stale radii.
-TEST(Kernels, PerPhotonExchangeRetriesLostRacesAndMatchesTheSequentialRule) {
-    cl::Program program =
-        buildUnitTestProgram("-D UPDATE_PER_PHOTON -D RACE_WINDOW_FOR_TESTS=20000 -D COUNT_LOST_EXCHANGES_FOR_TESTS");
+// the count it read until another work-item takes it (or, under the lock, for the whole
+// window), so the compare-exchange or the lock is lost and the retry path runs (without it
+// PoCL loses about 5 exchanges in 4M); COUNT_LOST_EXCHANGES_FOR_TESTS counts the losses.
+// Photons at a fixed distance d are accepted while d^2 <= R^2(k), so the sequential algorithm
+// stops at exactly `stop` photons, whatever their order, with the sum of 1 / R^2(k) over
+// k < stop. An update that accepts against a count it read before another work-item took it
+// (a read, then atomic_inc; or plain writes without the lock) overshoots the count or sums
+// stale radii.
+class PerPhotonRace : public ::testing::TestWithParam<UpdateForm> {};
+
+TEST_P(PerPhotonRace, LostRacesAreRetriedAndMatchTheSequentialRule) {
+    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON -D RACE_WINDOW_FOR_TESTS=20000 -D COUNT_LOST_EXCHANGES_FOR_TESTS" +
+                                               updateFormOptions(GetParam()));
     cl::Kernel feed(program, "feedOneHitPoint");
     RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
     auto radius2 = [&](unsigned k) {
@@ -632,3 +647,6 @@ TEST(Kernels, PerPhotonExchangeRetriesLostRacesAndMatchesTheSequentialRule) {
     std::printf("lost exchanges in 3 runs of %u photons (%u accepted each): %u\n", photons, stop, lostInAll);
     EXPECT_GT(lostInAll, 0u) << "no race happened: the retry path was not tested";
 }
+
+INSTANTIATE_TEST_SUITE_P(Forms, PerPhotonRace, ::testing::Values(UpdateForm::Exchange, UpdateForm::Locked),
+                         [](const ::testing::TestParamInfo<UpdateForm>& info) { return updateFormName(info.param); });

@@ -133,6 +133,9 @@ TEST(Render, UpdateRulesAndDirectModesAgreeOnSphere) {
     EXPECT_GT(dimmerRelMse, 1e-3);
 }
 
+// CPU devices update HitPoints under a lock word, GPUs by an atomic per field
+// (kernels/hitpoint_update.h); on this device both forms run, and the exchange form must give
+// the locked form's image as closely as the same seed does.
 TEST(Render, SameSeedSameImage) {
     Scene scene = smallSphere();
     scene.render.photons = 1'000'000;
@@ -140,16 +143,24 @@ TEST(Render, SameSeedSameImage) {
     for (UpdateRule rule : {UpdateRule::Batch, UpdateRule::PerPhoton}) {
         RenderSettings settings = scene.render;
         settings.update = rule;
+        RenderSettings exchange = settings, otherSeed = settings;
+        exchange.updateLocks = false;
+        otherSeed.seed += 1;
         Image a = render(scene, settings), b = render(scene, settings);
-        settings.seed += 1;
-        double sameSeed = compareImages(a, b).relMse, otherSeed = compareImages(render(scene, settings), a).relMse;
-        EXPECT_GT(otherSeed, 1e-5) << "the seed must matter";
+        double sameSeed = compareImages(a, b).relMse, otherSeedError = compareImages(render(scene, otherSeed), a).relMse;
+        double otherForm = compareImages(render(scene, exchange), a).relMse;
+        std::printf("%s rule: same seed %.2e, compare-exchange updates %.2e, another seed %.2e\n", toString(rule), sameSeed,
+                    otherForm, otherSeedError);
+        EXPECT_GT(otherSeedError, 1e-5) << "the seed must matter";
         // Batch rule: the same photons reach the same HitPoints; only the order of the float
         // atomic additions differs, so the images agree to float rounding.
         // Per-photon rule: which photon gets which count k depends on the race between
         // work-items, so the same seed agrees far better than another seed, but not bitwise.
-        if (rule == UpdateRule::Batch) EXPECT_LT(sameSeed, 1e-9);
-        else EXPECT_LT(sameSeed, 0.25 * otherSeed) << "same seed " << sameSeed << ", other seed " << otherSeed;
+        for (double difference : {sameSeed, otherForm}) {
+            if (rule == UpdateRule::Batch) EXPECT_LT(difference, 1e-9);
+            else EXPECT_LT(difference, 0.25 * otherSeedError) << "same seed " << sameSeed << ", other form " << otherForm
+                                                             << ", other seed " << otherSeedError;
+        }
     }
 }
 
@@ -161,10 +172,15 @@ TEST(Render, FloatSumsGiveTheDoubleSumsImage) {
     RenderSettings doubles = scene.render, floats = scene.render, otherSeed = scene.render;
     floats.doubleSums = false;
     otherSeed.seed += 1;
-    Image a = render(scene, doubles), b = render(scene, floats), c = render(scene, otherSeed);
-    double same = compareImages(b, a).relMse, noise = compareImages(c, a).relMse;
-    EXPECT_LT(same, 1e-6);
-    EXPECT_LT(same, noise / 100) << "float " << same << ", another seed " << noise;
+    Image a = render(scene, doubles), c = render(scene, otherSeed);
+    double noise = compareImages(c, a).relMse;
+    // Both forms of the update (kernels/hitpoint_update.h) have a float sum of their own.
+    for (bool locks : {true, false}) {
+        floats.updateLocks = locks;
+        double same = compareImages(render(scene, floats), a).relMse;
+        EXPECT_LT(same, 1e-6) << (locks ? "locked" : "compare-exchange");
+        EXPECT_LT(same, noise / 100) << (locks ? "locked" : "compare-exchange") << ": float " << same << ", another seed " << noise;
+    }
 }
 
 TEST(Render, BatchSizeDoesNotChangeTheImage) {

@@ -198,17 +198,21 @@ TEST(FloatDrain, CompensatedPairsKeepTheDigitsThatAFloatTotalLoses) {
 }
 
 TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
-    cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON");
-    cl::Kernel feed(program, "feedOneHitPoint");
-    RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
-    HitPointState nearlyFull = perPhotonState();
-    nearlyFull.count = COUNT_SATURATED - 3;
-    cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>{nearlyFull});
-    run(feed, 100, state, 0.0f, float4{1, 1, 1, 0}, table, schedule.tail(), cl_uint(100));
-    HitPointState s = read<HitPointState>(state, 1)[0];
-    EXPECT_EQ(s.count, COUNT_SATURATED);
-    EXPECT_GT(batchSum(s, 0), 0.0);
-    EXPECT_TRUE(std::isfinite(batchSum(s, 0)));
+    for (UpdateForm form : {UpdateForm::Exchange, UpdateForm::Locked}) {
+        cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON" + updateFormOptions(form));
+        cl::Kernel feed(program, "feedOneHitPoint");
+        RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);
+        HitPointState nearlyFull = perPhotonState();
+        nearlyFull.count = COUNT_SATURATED - 3;
+        cl::Buffer table = buffer(schedule.radius2), state = buffer(std::vector<HitPointState>{nearlyFull});
+        run(feed, 100, state, 0.0f, float4{1, 1, 1, 0}, table, schedule.tail(), cl_uint(100));
+        HitPointState s = read<HitPointState>(state, 1)[0];
+        EXPECT_EQ(s.count, COUNT_SATURATED) << updateFormName(form);
+        // All 100 photons are summed, at the frozen radius (3 of them just before it froze).
+        double frozenRadius2 = radius2AfterPhotons(COUNT_SATURATED, schedule.radius2.data(), schedule.tail());
+        EXPECT_NEAR(batchSum(s, 0) * frozenRadius2 / 100, 1.0, 1e-4) << updateFormName(form);
+        EXPECT_EQ(s.lock, 0u) << updateFormName(form);
+    }
     EXPECT_EQ(saturatingAdd(COUNT_SATURATED - 5, 10), COUNT_SATURATED);
     EXPECT_EQ(saturatingAdd(7, 10), 17u);
 }

@@ -11,7 +11,7 @@ list=$root/tests/mutations/mutations.txt
 only=.
 jobs=1
 # A subset that runs in a few minutes and between them sees every mutation in the list.
-tests='GlassBall\.|GlassPlane|Mirror\.|Pbrt|PerPhotonExchange|LongRunBatch|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
+tests='GlassBall\.|GlassPlane|Mirror\.|Pbrt|PerPhotonRace|LongRunBatch|Scale\.|FloorUnderPointLight|TreeQuery|GuidedEmission|GuidedBounce|NoSelfIntersection|EveryAlpha'
 while [ $# -gt 0 ]; do
     case $1 in
         --tests) tests=$2; shift 2 ;;

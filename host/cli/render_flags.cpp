@@ -21,6 +21,8 @@ void RenderFlags::add(CLI::App* command) {
     command->add_flag("--no-deposits", noDeposits, "trace photons without updating HitPoints (throughput runs)");
     command->add_flag("--float-sums", floatSums,
                       "sum photons in float as devices without fp64 or 64-bit atomics do (to test that fallback)");
+    command->add_flag("--exchange-updates", exchangeUpdates,
+                      "update HitPoints by compare-exchange on every field, as on GPUs, not under a lock as on CPU devices");
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");
@@ -38,6 +40,7 @@ void RenderFlags::apply(RenderSettings& s) const {
     }
     if (noDeposits) s.deposits = false;
     if (floatSums) s.doubleSums = false;
+    if (exchangeUpdates) s.updateLocks = false;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
         if (item.empty()) throw UsageError("--no-skip=: expected " + std::string(kSkipNames) + ", got an empty value");

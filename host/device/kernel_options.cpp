@@ -51,6 +51,8 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(settings.direct == DirectLight::Rays, "DIRECT_BY_RAYS", "--direct rays: photons skip their first diffuse hit");
     add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
     add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
+    add(settings.updateLocks && device.type == "CPU", "UPDATE_LOCKED",
+        "a CPU device: each update holds its HitPoint's lock word instead of four compare-exchanges (--exchange-updates: not)");
     add(settings.counting == CountingRule::Unit, "COUNTING_UNIT", "--counting unit: N += 1 per photon");
     add(accumulatesInDouble(settings, device), "ACCUMULATE_DOUBLE",
         "the device has cl_khr_fp64 and cl_khr_int64_base_atomics: batch sums in double");

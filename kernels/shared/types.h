@@ -225,7 +225,9 @@ typedef struct {
     /* Batch rule: R^2. Per-photon rule: R0^2, by which the unit schedule R^2(k) / R0^2 is
      * scaled (0 until the statistics' first HitPoint sets it: their R0 may depend on it). */
     float radius2;
-    float unused;
+    /* 0, or 1 while a work-item updates the statistics under UPDATE_LOCKED
+     * (kernels/hitpoint_update.h). */
+    uint lock;
 } HitPointState;
 
 /* A thin-lens camera, whose rays kernels/shared/camera.h makes; apertureRadius 0 is the
