@@ -330,15 +330,9 @@ void Renderer::refreshStates() const {
 
 uint64_t Renderer::step(uint64_t photons) {
     if (photons == 0) photons = settings_.batch; // "a batch": the caller need not resolve auto
-    // Batches ramp up, doubling: the first photons meet radii still at R0 and a tree not yet
-    // refitted, so early refits pay for themselves (2x on sphere at 1M photons). Where a batch
-    // only paces the refits (the fixed eye pass's per-photon rule) the ramp starts at
-    // batch/4096: with large radii each photon lands in hundreds of HitPoints, and the refits
-    // keep the walk to those still in reach (docs/benchmarks.md, "Large radii"). An SPPM
-    // iteration traces an eye pass and the batch rule shrinks by the batch, so theirs start
-    // at batch/16.
-    uint64_t firstBatch = settings_.batch / (!stochastic() && settings_.update == UpdateRule::PerPhoton ? 4096 : 16);
-    uint64_t ramp = std::clamp<uint64_t>(photonsEmitted_, std::max<uint64_t>(1, firstBatch), settings_.batch);
+    // Batches ramp up from batch/16, doubling: the first photons meet radii still at R0 and a
+    // tree not yet refitted, so early refits pay for themselves (2x on sphere at 1M photons).
+    uint64_t ramp = std::clamp<uint64_t>(photonsEmitted_, std::max<uint64_t>(1, settings_.batch / 16), settings_.batch);
     photons = std::min({photons, ramp, settings_.photons - std::min(settings_.photons, photonsEmitted_), uint64_t(1) << 31});
     if (photons == 0) return 0;
     cl::CommandQueue& queue = opencl_.queue();
@@ -360,11 +354,24 @@ uint64_t Renderer::step(uint64_t photons) {
             photons = settings_.photons - photonsEmitted_;
         }
     } else if (!hitPoints_.empty()) {
-        uint64_t firstPhoton = settings_.firstPhoton + photonsEmitted_;
-        if (grouped()) tracePhotonShares(firstPhoton, photons);
-        else enqueuePhotons(firstPhoton, photons);
-        enqueueEndBatch();
-        for (auto& replica : replicas_) replica->enqueueEndBatch();
+        // Where a batch only paces the refits (the fixed eye pass's per-photon rule, on one
+        // device), the ramp goes on inside the step, from batch/4096: with large radii each
+        // photon lands in hundreds of HitPoints, and refits after a few hundred photons keep
+        // the walk to those still in reach (docs/benchmarks.md, "Large radii"). An SPPM
+        // iteration traces an eye pass and the batch rule shrinks by the batch: theirs are
+        // whole steps.
+        bool refitsWithinStep = !stochastic() && settings_.update == UpdateRule::PerPhoton && !grouped();
+        for (uint64_t traced = 0; traced < photons;) {
+            uint64_t part = photons - traced;
+            if (refitsWithinStep) part = std::min(part, std::max<uint64_t>({1, settings_.batch / 4096, photonsEmitted_ + traced}));
+            uint64_t firstPhoton = settings_.firstPhoton + photonsEmitted_ + traced;
+            if (grouped()) tracePhotonShares(firstPhoton, part);
+            else enqueuePhotons(firstPhoton, part);
+            enqueueEndBatch();
+            for (auto& replica : replicas_) replica->enqueueEndBatch();
+            traced += part;
+            stats_.batches += traced < photons;
+        }
         if (settings_.direct == DirectLight::Rays && scene_.hasAreaLight() && !stochastic() && tracesEyePass())
             sampleDirectLight(settings_.directSamplesPerBatch);
         queue.finish();
