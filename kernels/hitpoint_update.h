@@ -18,10 +18,16 @@
 #include "shared/estimator.h"
 #include "shared/types.h"
 
+/* Per-photon rule: R^2 after k photons, the schedule's R^2(k) for R0 = 1 scaled by these
+ * statistics' own R0^2 (a pixel's, in SPPM). */
+inline float radius2AfterCount(__global const HitPointState* state, uint k, __global const float* radius2Table, ScheduleTail schedule) {
+    return perPhotonRadius2(state->radius2, k, radius2Table, schedule);
+}
+
 /* The radius photons are accepted within now, under the rule the program was built for. */
 inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
 #ifdef UPDATE_PER_PHOTON
-    return perPhotonRadius2(state->radius2, state->count, radius2Table, schedule);
+    return radius2AfterCount(state, state->count, radius2Table, schedule);
 #else
     return state->radius2;
 #endif
@@ -84,7 +90,7 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
     for (int done = 0; !done;) {
         if (!tryLock(state)) continue;
         uint k = *count;
-        float radius2 = perPhotonRadius2(state->radius2, k, radius2Table, schedule);
+        float radius2 = radius2AfterCount(state, k, radius2Table, schedule);
         holdRaceWindowForTests(count, k);
         if (distance2 <= radius2 && radius2 > 0.0f) {
             addToBatchSumLocked(state, flux / radius2);
@@ -96,7 +102,7 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
 #else
     for (;;) {
         uint k = *count;
-        float radius2 = perPhotonRadius2(state->radius2, k, radius2Table, schedule);
+        float radius2 = radius2AfterCount(state, k, radius2Table, schedule);
         /* R^2 can underflow to 0 (alpha counting with small alpha shrinks as k^(1 - 1/alpha)):
          * such a HitPoint is frozen rather than handed phi / 0; so is one whose R0 is not set. */
         if (distance2 > radius2 || radius2 <= 0.0f) return;
