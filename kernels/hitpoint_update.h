@@ -9,8 +9,10 @@
  * UPDATE_LOCKED the statistics' lock word is taken by one compare-exchange and the fields are
  * then read and written plainly (bench/microbenchmarks.cpp: HitPointUpdateLocked against
  * HitPointUpdate). A lock needs its holder to run while others wait for it, which GPUs
- * without independent thread scheduling do not promise, so only CPU devices get it
- * (host/device/kernel_options.cpp). */
+ * without independent thread scheduling do not promise, and ordering that OpenCL 1.2 does not
+ * give: only PoCL's CPU device on x86 gets it (takesUpdateLocks, host/device/kernel_options.h,
+ * says why). Every access under the lock must stay volatile: that, not mem_fence (empty in
+ * PoCL), keeps the compiler from moving it past the lock's compare-exchange or release. */
 #ifndef PPMCL_HITPOINT_UPDATE_H
 #define PPMCL_HITPOINT_UPDATE_H
 
@@ -43,6 +45,9 @@ inline void holdRaceWindowForTests(volatile __global uint* count, uint k) {
 }
 
 /* Tests only: batchCount is unused by the per-photon rule, so it can count lost races. */
+#if defined(COUNT_LOST_EXCHANGES_FOR_TESTS) && !defined(UPDATE_PER_PHOTON)
+#error "COUNT_LOST_EXCHANGES_FOR_TESTS counts in batchCount, which the batch rule uses for M"
+#endif
 inline void countLostRaceForTests(__global HitPointState* state) {
 #ifdef COUNT_LOST_EXCHANGES_FOR_TESTS
     atomic_inc((volatile __global uint*)&state->batchCount);
@@ -60,7 +65,7 @@ inline int tryLock(__global HitPointState* state) {
 }
 
 inline void unlock(__global HitPointState* state) {
-    mem_fence(CLK_GLOBAL_MEM_FENCE); /* the plain writes before the release */
+    mem_fence(CLK_GLOBAL_MEM_FENCE); /* what OpenCL 1.2 offers; the volatile writes are what order */
     *(volatile __global uint*)&state->lock = 0u;
 }
 
@@ -118,9 +123,12 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
 #else
     if (distance2 > state->radius2) return;
 #ifdef UPDATE_LOCKED
+    volatile __global uint* batchCount = (volatile __global uint*)&state->batchCount;
     for (int done = 0; !done;) {
         if (!tryLock(state)) continue;
-        ++*(volatile __global uint*)&state->batchCount;
+        uint m = *batchCount;
+        holdRaceWindowForTests(batchCount, m);
+        *batchCount = m + 1;
         addToBatchSumLocked(state, flux);
         unlock(state);
         done = 1;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "device/kernel_launch.h"
+#include "device/kernel_options.h"
 #include "device/opencl_context.h"
 #include "kernels/shared/types.h"
 
@@ -19,9 +20,11 @@ inline OpenClContext& context() {
 inline bool doubleSums() { return context().description().fp64 && context().description().int64Atomics; }
 
 // The two forms of a HitPoint update (kernels/hitpoint_update.h): an atomic per field, as on
-// GPUs, or the fields under the statistics' lock word, as on CPU devices. Each update test
-// runs both on the test device, whatever its type.
+// GPUs, or the fields under the statistics' lock word, as on PoCL's x86 CPU device. Each
+// update test runs both where the renderer could run both; the locked form is skipped on
+// devices the renderer never gives it (where it could hang).
 enum class UpdateForm { Exchange, Locked };
+inline bool formRunsHere(UpdateForm form) { return form == UpdateForm::Exchange || takesUpdateLocks(context().description()); }
 inline std::string updateFormOptions(UpdateForm form) { return form == UpdateForm::Locked ? " -D UPDATE_LOCKED" : ""; }
 inline std::string updateFormName(UpdateForm form) { return form == UpdateForm::Locked ? "Locked" : "Exchange"; }
 

@@ -137,16 +137,22 @@ TEST(Cli, InfoPrintsKernelOptions) {
     EXPECT_NE(r.output.find("HitPoints:"), std::string::npos) << r.output;
 }
 
-// The update form follows the device: the lock word on a CPU device, the GPUs' compare-exchange
-// elsewhere and wherever --exchange-updates asks for it.
+// The update form follows the device: the lock word on PoCL's CPU device on x86, the GPUs'
+// compare-exchange elsewhere and wherever --exchange-updates asks for it.
 TEST(Cli, CpuDevicesUpdateUnderLocksUnlessAskedNot) {
     Result devices = runPpmcl("devices");
     ASSERT_EQ(devices.exitCode, 0) << devices.output;
-    bool cpu = devices.output.substr(0, devices.output.find("\n   compute units")).find(", CPU") != std::string::npos;
-    Result locked = runPpmcl("info " + tinyScene()), exchange = runPpmcl("info " + tinyScene() + " --exchange-updates");
+    std::string first = devices.output.substr(0, devices.output.find("\n   compute units"));
+#if defined(__x86_64__) || defined(_M_X64)
+    bool x86 = true;
+#else
+    bool x86 = false;
+#endif
+    bool locks = x86 && first.find(", CPU") != std::string::npos && first.find("Portable Computing Language") != std::string::npos;
+    Result locked = runPpmcl("info " + tinyScene() + " --device 0"), exchange = runPpmcl("info " + tinyScene() + " --device 0 --exchange-updates");
     ASSERT_EQ(locked.exitCode, 0) << locked.output;
     ASSERT_EQ(exchange.exitCode, 0) << exchange.output;
-    EXPECT_EQ(locked.output.find("UPDATE_LOCKED") != std::string::npos, cpu) << devices.output << locked.output;
+    EXPECT_EQ(locked.output.find("UPDATE_LOCKED") != std::string::npos, locks) << devices.output << locked.output;
     EXPECT_EQ(exchange.output.find("UPDATE_LOCKED"), std::string::npos) << exchange.output;
 }
 

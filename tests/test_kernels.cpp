@@ -289,6 +289,7 @@ class PerPhotonUpdate : public ::testing::TestWithParam<std::tuple<CountingRule,
 
 TEST_P(PerPhotonUpdate, ConcurrentUpdatesMatchSequentialReference) {
     auto [counting, form] = GetParam();
+    if (!formRunsHere(form)) GTEST_SKIP() << "the renderer never runs this form on this device";
     cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON" + updateFormOptions(form));
     cl::Kernel feed(program, "feedOneHitPoint");
     const double r0 = 0.5, alpha = 0.5;
@@ -329,6 +330,7 @@ class BatchUpdate : public ::testing::TestWithParam<std::tuple<CountingRule, Upd
 
 TEST_P(BatchUpdate, ShrinkKernelMatchesSequentialReference) {
     auto [counting, form] = GetParam();
+    if (!formRunsHere(form)) GTEST_SKIP() << "the renderer never runs this form on this device";
     cl::Program program = buildUnitTestProgram(std::string("-D UPDATE_BATCH") + (counting == CountingRule::Unit ? " -D COUNTING_UNIT" : "") +
                                                updateFormOptions(form));
     cl::Kernel feed(program, "feedOneHitPoint"), endBatch(program, "endBatch");
@@ -620,6 +622,7 @@ TEST(Kernels, GuidedBounceCarriesTheCosineWeightIntoEveryRegion) {
 class PerPhotonRace : public ::testing::TestWithParam<UpdateForm> {};
 
 TEST_P(PerPhotonRace, LostRacesAreRetriedAndMatchTheSequentialRule) {
+    if (!formRunsHere(GetParam())) GTEST_SKIP() << "the renderer never runs this form on this device";
     cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON -D RACE_WINDOW_FOR_TESTS=20000 -D COUNT_LOST_EXCHANGES_FOR_TESTS" +
                                                updateFormOptions(GetParam()));
     cl::Kernel feed(program, "feedOneHitPoint");
@@ -649,4 +652,32 @@ TEST_P(PerPhotonRace, LostRacesAreRetriedAndMatchTheSequentialRule) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Forms, PerPhotonRace, ::testing::Values(UpdateForm::Exchange, UpdateForm::Locked),
+                         [](const ::testing::TestParamInfo<UpdateForm>& info) { return updateFormName(info.param); });
+
+// The batch rule's sums under the same window: each work-item holds the batch count it read
+// (under the lock, for the whole window), so an update that lets another in before it writes
+// loses counts and sums. Every photon is within the radius: M and the sum are the photons'.
+class BatchRace : public ::testing::TestWithParam<UpdateForm> {};
+
+TEST_P(BatchRace, EveryPhotonIsCountedAndSummed) {
+    if (!formRunsHere(GetParam())) GTEST_SKIP() << "the renderer never runs this form on this device";
+    cl::Program program = buildUnitTestProgram("-D UPDATE_BATCH -D RACE_WINDOW_FOR_TESTS=2000" + updateFormOptions(GetParam()));
+    cl::Kernel feed(program, "feedOneHitPoint");
+    std::vector<float> unitTable(1, 1.0f);
+    cl::Buffer table = buffer(unitTable);
+    const unsigned photons = 30000;
+    for (int repeat = 0; repeat < 3; ++repeat) {
+        HitPointState initial{};
+        initial.radius2 = 1.0f;
+        cl::Buffer state = buffer(std::vector<HitPointState>{initial});
+        run(feed, photons, state, 0.25f, float4{1, 2, 0.5f, 0}, table, ScheduleTail{1, 0.0f, 0.0f, 0}, cl_uint(photons));
+        HitPointState s = read<HitPointState>(state, 1)[0];
+        EXPECT_EQ(s.batchCount, photons) << "repeat " << repeat;
+        EXPECT_EQ(batchSum(s, 0), double(photons)) << "repeat " << repeat;
+        EXPECT_EQ(batchSum(s, 1), 2.0 * photons) << "repeat " << repeat;
+        EXPECT_EQ(s.lock, 0u);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Forms, BatchRace, ::testing::Values(UpdateForm::Exchange, UpdateForm::Locked),
                          [](const ::testing::TestParamInfo<UpdateForm>& info) { return updateFormName(info.param); });

@@ -133,9 +133,10 @@ TEST(Render, UpdateRulesAndDirectModesAgreeOnSphere) {
     EXPECT_GT(dimmerRelMse, 1e-3);
 }
 
-// CPU devices update HitPoints under a lock word, GPUs by an atomic per field
-// (kernels/hitpoint_update.h); on this device both forms run, and the exchange form must give
-// the locked form's image as closely as the same seed does.
+// PoCL's x86 CPU device updates HitPoints under a lock word, other devices by an atomic per
+// field (kernels/hitpoint_update.h); on the former both forms run here, and the exchange form
+// must give the locked form's image as closely as the same seed does (elsewhere both images
+// are the exchange form's).
 TEST(Render, SameSeedSameImage) {
     Scene scene = smallSphere();
     scene.render.photons = 1'000'000;
@@ -174,7 +175,8 @@ TEST(Render, FloatSumsGiveTheDoubleSumsImage) {
     otherSeed.seed += 1;
     Image a = render(scene, doubles), c = render(scene, otherSeed);
     double noise = compareImages(c, a).relMse;
-    // Both forms of the update (kernels/hitpoint_update.h) have a float sum of their own.
+    // Both forms of the update (kernels/hitpoint_update.h) have a float sum of their own (both
+    // run where the device takes locks: kernel_options.h, takesUpdateLocks).
     for (bool locks : {true, false}) {
         floats.updateLocks = locks;
         double same = compareImages(render(scene, floats), a).relMse;

@@ -199,6 +199,7 @@ TEST(FloatDrain, CompensatedPairsKeepTheDigitsThatAFloatTotalLoses) {
 
 TEST(Counters, HitPointCountsSaturateInsteadOfWrapping) {
     for (UpdateForm form : {UpdateForm::Exchange, UpdateForm::Locked}) {
+        if (!formRunsHere(form)) continue; // the renderer never runs it on this device
         cl::Program program = buildUnitTestProgram("-D UPDATE_PER_PHOTON" + updateFormOptions(form));
         cl::Kernel feed(program, "feedOneHitPoint");
         RadiusSchedule schedule = makeRadiusSchedule(1.0, 0.5, CountingRule::Unit);

@@ -11,6 +11,15 @@ bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription
     return settings.doubleSums && device.fp64 && device.int64Atomics;
 }
 
+bool takesUpdateLocks(const DeviceDescription& device) {
+#if defined(__x86_64__) || defined(_M_X64)
+    return device.type == "CPU" && device.platform.find("Portable Computing Language") != std::string::npos;
+#else
+    (void)device;
+    return false;
+#endif
+}
+
 int eyeStackSize(const RenderSettings& settings) {
     // A stochastic eye path never branches: it pops its ray and pushes at most one.
     if (settings.eye == EyeMode::Stochastic) return 2;
@@ -51,8 +60,8 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(settings.direct == DirectLight::Rays, "DIRECT_BY_RAYS", "--direct rays: photons skip their first diffuse hit");
     add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
     add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
-    add(settings.updateLocks && device.type == "CPU", "UPDATE_LOCKED",
-        "a CPU device: each update holds its HitPoint's lock word instead of four compare-exchanges (--exchange-updates: not)");
+    add(settings.updateLocks && takesUpdateLocks(device), "UPDATE_LOCKED",
+        "PoCL on an x86 CPU: each update holds its HitPoint's lock word instead of four compare-exchanges (--exchange-updates: not)");
     add(settings.counting == CountingRule::Unit, "COUNTING_UNIT", "--counting unit: N += 1 per photon");
     add(accumulatesInDouble(settings, device), "ACCUMULATE_DOUBLE",
         "the device has cl_khr_fp64 and cl_khr_int64_base_atomics: batch sums in double");

@@ -26,6 +26,14 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
 int eyeStackSize(const RenderSettings& settings);
 constexpr size_t EyeRayBytes = 64;
 
+// Whether the device updates HitPoints under their lock word (UPDATE_LOCKED,
+// kernels/hitpoint_update.h): PoCL's CPU device on an x86 host only. The lock's ordering rests
+// on volatile accesses and x86's ordered stores and locked compare-exchange (PoCL's mem_fence
+// is empty and its atomics relaxed), and its freedom from deadlock on PoCL not vectorising
+// work-items across a loop (a runtime that masks SIMD lanes through it could spin a waiting
+// lane while the holder's sits before its unlock).
+bool takesUpdateLocks(const DeviceDescription& device);
+
 // Whether HitPoint batch sums are doubles (device has cl_khr_fp64 and 64-bit atomics).
 bool accumulatesInDouble(const RenderSettings& settings, const DeviceDescription& device);
 std::string joinKernelOptions(const std::vector<KernelOption>& options); // "-D A -D B=1 ..."

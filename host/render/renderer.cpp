@@ -360,10 +360,14 @@ uint64_t Renderer::step(uint64_t photons) {
         // the walk to those still in reach (docs/benchmarks.md, "Large radii"). An SPPM
         // iteration traces an eye pass and the batch rule shrinks by the batch: theirs are
         // whole steps.
-        bool refitsWithinStep = !stochastic() && settings_.update == UpdateRule::PerPhoton && !grouped();
+        bool refitsWithinStep = !stochastic() && settings_.update == UpdateRule::PerPhoton && !grouped() && settings_.skips.refit &&
+                                settings_.deposits;
         for (uint64_t traced = 0; traced < photons;) {
-            uint64_t part = photons - traced;
-            if (refitsWithinStep) part = std::min(part, std::max<uint64_t>({1, settings_.batch / 4096, photonsEmitted_ + traced}));
+            uint64_t remaining = photons - traced, part = remaining;
+            if (refitsWithinStep) {
+                part = std::max<uint64_t>({1, settings_.batch / 4096, photonsEmitted_ + traced});
+                if (remaining < 2 * part) part = remaining; // no short part (and its refit) at the end
+            }
             uint64_t firstPhoton = settings_.firstPhoton + photonsEmitted_ + traced;
             if (grouped()) tracePhotonShares(firstPhoton, part);
             else enqueuePhotons(firstPhoton, part);

@@ -39,7 +39,7 @@ struct RenderStats {
     uint64_t photonsEmitted = 0;
     uint64_t maxPhotonsAtHitPoint = 0;
     uint64_t photonsAccepted = 0; // sum over HitPoints of photons received
-    uint64_t batches = 0;
+    uint64_t batches = 0;          // drains and refits: steps, or their parts (step)
     // Several devices or processes: how many, the time spent adding their batch sums (reads,
     // the exchange, writes), and the bytes this process exchanged with the others.
     int devices = 1, processes = 1;
@@ -72,7 +72,10 @@ public:
     // Compiles the kernels, runs the (first) eye pass and builds the HitPoint tree.
     void begin();
     // Traces one batch of min(photons, remaining, the ramp) photons (0: the batch); returns
-    // how many were emitted, 0 once finished. The first batches are smaller (from batch/16, doubling up to the batch size).
+    // how many were emitted, 0 once finished. The first batches are smaller (from batch/16,
+    // doubling up to the batch size); under the fixed eye pass's per-photon rule the first
+    // steps also go in parts from batch/4096, each drained and refitted (stats().batches
+    // counts the parts).
     // The stochastic eye pass makes each batch an SPPM iteration: every step after the first
     // begins with a new eye pass.
     uint64_t step(uint64_t photons);

@@ -64,7 +64,7 @@ struct RenderSettings {
     DirectLight direct = DirectLight::Rays; // measured: far less error per second (docs/benchmarks.md)
     double timeLimitSeconds = 0; // 0: no limit
     double haltNoise = 0;        // stop once the estimated relMSE is below this (film/noise_estimate.h); 0: never
-    int directSamplesPerBatch = 4; // shadow rays per HitPoint per batch for area lights
+    int directSamplesPerBatch = 4; // shadow rays per HitPoint per step (Renderer::step) for area lights
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
