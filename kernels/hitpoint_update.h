@@ -83,17 +83,15 @@ inline void addToBatchSumLocked(__global HitPointState* state, float3 value) {
     sum[2] += value.z;
 #endif
 }
-#endif
 
-inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
-                           __global const float* radius2Table, ScheduleTail schedule) {
-#ifdef UPDATE_PER_PHOTON
-    volatile __global uint* count = (volatile __global uint*)&state->count;
-#ifdef UPDATE_LOCKED
-    /* Radii only shrink, so a photon outside R^2 now is outside it under the lock too. */
-    if (distance2 > currentRadius2(state, radius2Table, schedule)) return;
+/* The update itself, under the lock: the fields are read and written plainly (and volatile:
+ * see the top of this file). */
+inline void updateUnderLock(__global HitPointState* state, float distance2, float3 flux,
+                            __global const float* radius2Table, ScheduleTail schedule) {
     for (int done = 0; !done;) {
         if (!tryLock(state)) continue;
+#ifdef UPDATE_PER_PHOTON
+        volatile __global uint* count = (volatile __global uint*)&state->count;
         uint k = *count;
         float radius2 = radius2AfterCount(state, k, radius2Table, schedule);
         holdRaceWindowForTests(count, k);
@@ -101,10 +99,27 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
             addToBatchSumLocked(state, flux / radius2);
             *count = k == COUNT_SATURATED ? k : k + 1;
         }
+#else
+        volatile __global uint* batchCount = (volatile __global uint*)&state->batchCount;
+        uint m = *batchCount;
+        holdRaceWindowForTests(batchCount, m);
+        *batchCount = m + 1;
+        addToBatchSumLocked(state, flux);
+#endif
         unlock(state);
         done = 1;
     }
-#else
+}
+#endif
+
+inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
+                           __global const float* radius2Table, ScheduleTail schedule) {
+#if defined(UPDATE_LOCKED)
+    /* Radii only shrink, so a photon outside R^2 now is outside it under the lock too. */
+    if (distance2 > currentRadius2(state, radius2Table, schedule)) return;
+    updateUnderLock(state, distance2, flux, radius2Table, schedule);
+#elif defined(UPDATE_PER_PHOTON)
+    volatile __global uint* count = (volatile __global uint*)&state->count;
     for (;;) {
         uint k = *count;
         float radius2 = radius2AfterCount(state, k, radius2Table, schedule);
@@ -119,24 +134,10 @@ inline void updateHitPoint(__global HitPointState* state, float distance2, float
         }
         countLostRaceForTests(state);
     }
-#endif
 #else
     if (distance2 > state->radius2) return;
-#ifdef UPDATE_LOCKED
-    volatile __global uint* batchCount = (volatile __global uint*)&state->batchCount;
-    for (int done = 0; !done;) {
-        if (!tryLock(state)) continue;
-        uint m = *batchCount;
-        holdRaceWindowForTests(batchCount, m);
-        *batchCount = m + 1;
-        addToBatchSumLocked(state, flux);
-        unlock(state);
-        done = 1;
-    }
-#else
     atomic_inc((volatile __global uint*)&state->batchCount);
     ADD_TO_BATCH_SUM(state, flux);
-#endif
 #endif
 }
 

@@ -22,7 +22,7 @@ void RenderFlags::add(CLI::App* command) {
     command->add_flag("--float-sums", floatSums,
                       "sum photons in float as devices without fp64 or 64-bit atomics do (to test that fallback)");
     command->add_flag("--exchange-updates", exchangeUpdates,
-                      "update HitPoints by compare-exchange on every field, as on GPUs, not under a lock as on CPU devices");
+                      "update HitPoints by compare-exchange on every field, as on GPUs, not under a lock as on PoCL's x86 CPU device");
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");

@@ -16,7 +16,7 @@ struct RenderFlags {
     std::map<std::string, std::string> given; // flag (without "--") -> its text, as given
     bool noDeposits = false;
     bool floatSums = false; // the fallback of devices without fp64 or 64-bit atomics, on any device
-    bool exchangeUpdates = false; // the GPUs' compare-exchange updates, on a CPU device too
+    bool exchangeUpdates = false; // the GPUs' compare-exchange updates, on PoCL's x86 CPU device too
     std::vector<std::string> noSkip; // "all" or item names
     bool approximate = false; // Mitsuba XML: substitute what ppmcl cannot render, listing each on stderr
 

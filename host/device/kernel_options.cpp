@@ -58,7 +58,7 @@ std::vector<KernelOption> kernelOptions(const Scene& scene, const RenderSettings
     add(guide.guidesBounces(), "HAS_BOUNCE_GUIDING", "caustic guiding: diffuse bounces aim a share of photons at mirrors and glass");
     add(settings.eye == EyeMode::Stochastic, "EYE_STOCHASTIC", "--eye stochastic: a new eye pass per iteration, statistics per pixel");
     add(settings.direct == DirectLight::Rays, "DIRECT_BY_RAYS", "--direct rays: photons skip their first diffuse hit");
-    add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: compare-exchange per photon");
+    add(settings.update == UpdateRule::PerPhoton, "UPDATE_PER_PHOTON", "--update photon: the radius shrinks with every photon");
     add(settings.update == UpdateRule::Batch, "UPDATE_BATCH", "--update batch: sums per batch, shrink between");
     add(settings.updateLocks && takesUpdateLocks(device), "UPDATE_LOCKED",
         "PoCL on an x86 CPU: each update holds its HitPoint's lock word instead of four compare-exchanges (--exchange-updates: not)");

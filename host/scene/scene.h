@@ -68,7 +68,7 @@ struct RenderSettings {
     bool deposits = true;          // false: photons are traced but update nothing (throughput runs)
     int workGroupSize = 64;        // 0: the driver's choice (PoCL then compiles a variant per launch size)
     bool doubleSums = true;        // batch sums in double where the device can (else float)
-    bool updateLocks = true;       // CPU devices update HitPoints under a lock word (kernels/hitpoint_update.h)
+    bool updateLocks = true;       // where takesUpdateLocks allows (PoCL on x86), update HitPoints under a lock word
     unsigned auxiliaryImages = 0;  // AUXILIARY_* bits: the AOVs snapshots carry as layers (render --aov)
     double causticBoost = 4;       // photon density toward mirrors and glass over elsewhere (caustic guiding)
     Skips skips;

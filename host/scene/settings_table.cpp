@@ -38,7 +38,7 @@ const std::vector<Setting>& renderSettingsTable() {
          [](RenderSettings& s, const SettingValue& v) { s.seed = v.count; }},
         {nullptr, "work-group", "OpenCL work-group size (0: the driver's choice)", SettingType::Count, 0, 4096, 0, 0,
          false, false, {}, "64", true, [](RenderSettings& s, const SettingValue& v) { s.workGroupSize = int(v.count); }},
-        {"update", "update", "photon (compare-exchange per photon) or batch (shrink per batch)", SettingType::Choice,
+        {"update", "update", "photon (shrink with every photon) or batch (shrink per batch)", SettingType::Choice,
          noCount, noCount, 0, 0, false, false, {"photon", "batch"}, "photon", true,
          [](RenderSettings& s, const SettingValue& v) { s.update = v.choice == 0 ? UpdateRule::PerPhoton : UpdateRule::Batch; }},
         {"counting", "counting", "alpha (N += alpha M) or unit (N += 1 per photon)", SettingType::Choice, noCount,
