@@ -88,15 +88,20 @@ void HitPointUpdateLocked(benchmark::State& state) {
 }
 BENCHMARK(HitPointUpdateLocked)->Threads(1)->Threads(2)->UseRealTime();
 
-// The kd-tree walk of kernels/shared/kdtree.h over HitPoints on a floor, every radius 0.01.
+HitPointTreeSplit splitOf(const benchmark::State& state) {
+    return state.range(0) == 0 ? HitPointTreeSplit::Median : HitPointTreeSplit::Morton;
+}
+
+// The kd-tree walk of kernels/shared/kdtree.h over HitPoints on a floor, every radius 0.01,
+// for either split (0: median, 1: Morton). How many nodes each tests: tests/test_accel.cpp,
+// HitPointTree.MedianSplitWalkTestsFewerNodes.
 void KdTreeQuery(benchmark::State& state) {
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> u(-4, 4);
     std::vector<HitPoint> points(231536);
     for (HitPoint& h : points) h.position = float4{u(rng), 0, u(rng), 0};
-    HitPointTree tree = buildHitPointTree(points);
+    HitPointTree tree = buildHitPointTree(points, splitOf(state));
     std::vector<float> maxRadius2(tree.nodes.size(), 1e-4f);
-    for (int i = 0; i < tree.firstLeaf(); ++i) maxRadius2[i] = 1e-4f;
     size_t found = 0;
     for (auto _ : state) {
         float3 p = MAKE_FLOAT3(u(rng), 0, u(rng));
@@ -107,10 +112,11 @@ void KdTreeQuery(benchmark::State& state) {
     benchmark::DoNotOptimize(found);
     state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(KdTreeQuery);
+BENCHMARK(KdTreeQuery)->Arg(0)->Arg(1);
 
 // A stochastic eye pass builds a new tree every iteration: 640x480 HitPoints on a floor, in
-// pixel order as the eye pass returns them.
+// pixel order as the eye pass returns them; either split (0: median, 1: Morton, which the
+// stochastic eye pass uses).
 void KdTreeBuild(benchmark::State& state) {
     std::vector<HitPoint> pixels(640 * 480);
     for (int y = 0; y < 480; ++y)
@@ -122,12 +128,12 @@ void KdTreeBuild(benchmark::State& state) {
     HitPointTreeBuilder builder;
     for (auto _ : state) {
         points.assign(pixels.begin(), pixels.end());
-        builder.build(points, tree);
+        builder.build(points, tree, splitOf(state));
         benchmark::DoNotOptimize(tree.nodes.data());
     }
     state.SetItemsProcessed(state.iterations() * int64_t(pixels.size()));
 }
-BENCHMARK(KdTreeBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(KdTreeBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Closest-hit BVH traversal through 100k random triangles.
 void TraceRay(benchmark::State& state) {

@@ -2,6 +2,8 @@
 // code (the scene BVH's tests are in test_bvh.cpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "accel/kdtree.h"
@@ -11,16 +13,30 @@ using namespace ppmcl;
 
 static float4 f4(float x, float y, float z, float w = 0) { return float4{x, y, z, w}; }
 
-TEST(HitPointTree, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
+class HitPointTreeSplits : public testing::TestWithParam<HitPointTreeSplit> {};
+
+TEST_P(HitPointTreeSplits, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(0, 1);
-    for (int n : {0, 1, 7, 100, 5000}) {
+    for (int n : {0, 1, 7, 9, 100, 5000}) {
         std::vector<HitPoint> points(n);
         for (int i = 0; i < n; ++i) {
             points[i].position = f4(u(rng), u(rng) * 0.2f, u(rng));
             points[i].pixel = i; // identifies the point after reordering
         }
-        HitPointTree tree = buildHitPointTree(points);
+        // Positions that are not finite receive nothing, and must not upset the build.
+        if (n == 100) {
+            points[3].position.x = NAN;
+            points[7].position.z = INFINITY;
+            points[8].position = f4(-INFINITY, NAN, INFINITY);
+        }
+        HitPointTree tree = buildHitPointTree(points, GetParam());
+        // Every HitPoint once, in leaf order, with its own position in the leaf points.
+        for (int i = 0; i < n; ++i) {
+            if (std::isfinite(points[i].position.x)) {
+                ASSERT_EQ(tree.leafPoints()[i].x, points[i].position.x);
+            }
+        }
         std::vector<float> radius2(n);
         for (int i = 0; i < n; ++i) radius2[points[i].pixel] = 0.01f * u(rng) * u(rng);
         // Refit on the host, as the device's refit kernels do.
@@ -51,4 +67,50 @@ TEST(HitPointTree, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
             ASSERT_EQ(found, expected) << "n " << n << " query " << q;
         }
     }
+}
+
+INSTANTIATE_TEST_SUITE_P(Splits, HitPointTreeSplits, testing::Values(HitPointTreeSplit::Median, HitPointTreeSplit::Morton),
+                         [](const testing::TestParamInfo<HitPointTreeSplit>& info) {
+                             return info.param == HitPointTreeSplit::Median ? "Median" : "Morton";
+                         });
+
+// Nodes the walk tests per query, on a floor and a wall seen by a 640x480 camera, radius 0.02
+// (a few HitPoint spacings), with every radius the same.
+static double nodesTestedPerQuery(HitPointTreeSplit split) {
+    std::vector<HitPoint> points;
+    for (int y = 0; y < 480; ++y)
+        for (int x = 0; x < 640; ++x) {
+            HitPoint h{};
+            h.position = y < 200 ? f4((x - 320) / 40.0f, (200 - y) / 30.0f, 10) : f4((x - 320) / 40.0f, 0, (y - 100) / 20.0f * (1 + y / 480.0f));
+            points.push_back(h);
+        }
+    HitPointTree tree = buildHitPointTree(points, split);
+    const float radius = 0.02f;
+    std::vector<float> maxRadius2(tree.nodes.size(), radius * radius);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-radius, radius);
+    size_t tested = 0;
+    const int queries = 5000;
+    for (int q = 0; q < queries; ++q) {
+        const float4& h = points[rng() % points.size()].position;
+        float3 p = MAKE_FLOAT3(h.x + u(rng), h.y, h.z + u(rng));
+        for (int node = 0; node >= 0; ++tested) {
+            if (pointBoxDistance2(p, tree.nodes[node].lo, tree.nodes[node].hi) > maxRadius2[node])
+                node = kdSkipSubtree(node);
+            else if (node >= tree.firstLeaf())
+                node = kdSkipSubtree(node);
+            else
+                node = 2 * node + 1;
+        }
+    }
+    return double(tested) / queries;
+}
+
+// The median split keeps boxes compact where the Morton curve's runs straddle its quadrants:
+// measured 39 nodes a query against 115 (docs/benchmarks.md, "Fifth round").
+TEST(HitPointTree, MedianSplitWalkTestsFewerNodes) {
+    double median = nodesTestedPerQuery(HitPointTreeSplit::Median), morton = nodesTestedPerQuery(HitPointTreeSplit::Morton);
+    std::printf("nodes tested a query: median split %.1f, Morton %.1f\n", median, morton);
+    EXPECT_LT(median, 0.7 * morton) << "median " << median << ", Morton " << morton;
+    EXPECT_LT(median, 45.0);
 }

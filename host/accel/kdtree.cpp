@@ -26,6 +26,7 @@ uint32_t spreadBits(uint32_t v) {
 constexpr uint32_t kCellsPerAxis = 1024;
 
 using Key = HitPointTreeBuilder::Key;
+using Entry = HitPointTreeBuilder::Entry;
 
 // LSD radix sort by code, 15 bits a pass; stable, so equal codes keep their input order.
 void radixSort(std::vector<Key>& keys, std::vector<Key>& scratch, std::vector<uint32_t>& offsets) {
@@ -48,8 +49,8 @@ void growBox(KdNode& n, const float p[3]) {
     }
 }
 
-// Node `node` covers [begin, end) of the sorted HitPoints and halves it by count, as a
-// median split does; its box is that of its points, or its children's boxes together.
+// Node `node` covers [begin, end) of the ordered HitPoints and halves it by count; its box is
+// that of its points, or its children's boxes together.
 void buildNode(const float4* points, std::vector<KdNode>& nodes, int node, int begin, int end, int level, int depth) {
     KdNode& n = nodes[node];
     for (int k = 0; k < 3; ++k) { n.lo[k] = INFINITY; n.hi[k] = -INFINITY; }
@@ -74,6 +75,48 @@ void buildNode(const float4* points, std::vector<KdNode>& nodes, int node, int b
         for (int k = 0; k < 3; ++k) { n.lo[k] = 1e30f; n.hi[k] = -1e30f; }
 }
 
+template <int axis>
+void splitAtMedian(Entry* begin, Entry* middle, Entry* end) {
+    std::nth_element(begin, middle, end, [](const Entry& a, const Entry& b) { return a.position[axis] < b.position[axis]; });
+}
+
+// Orders entries [begin, end), the HitPoints of node `level` levels down, so that buildNode's
+// halving by count splits them at the median of their box's longest axis. Boxes split where
+// they are longest stay compact, so a photon's walk enters few of them: in Morton order,
+// halved by count, boxes straddle the curve's quadrants and the walk tests two to three
+// times the nodes (docs/benchmarks.md, "Fifth round"). (The parent's box cut at the median is
+// no substitute for the tight box in choosing the axis: the walk tested 1.7x the nodes.) The
+// top levels' halves are split on threads of their own.
+void splitAtMedians(Entry* entries, int begin, int end, int level, int depth, int threadLevels) {
+    if (level == depth || end - begin < 2) return;
+    std::array<float, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (int i = begin; i < end; ++i)
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], entries[i].position[k]);
+            hi[k] = std::max(hi[k], entries[i].position[k]);
+        }
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+        if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+    int middle = begin + (end - begin) / 2;
+    (axis == 0 ? splitAtMedian<0> : axis == 1 ? splitAtMedian<1> : splitAtMedian<2>)(entries + begin, entries + middle, entries + end);
+    auto left = [=] { splitAtMedians(entries, begin, middle, level + 1, depth, threadLevels); };
+    auto right = [=] { splitAtMedians(entries, middle, end, level + 1, depth, threadLevels); };
+    if (level < threadLevels && end - begin >= 65536) {
+        std::thread worker;
+        try {
+            worker = std::thread(left);
+        } catch (const std::system_error&) { // no thread to be had: this one splits both
+            left();
+        }
+        right();
+        if (worker.joinable()) worker.join();
+    } else {
+        left();
+        right();
+    }
+}
+
 // fn(begin, end) over [0, n) in as many stretches as there are cores (the device waits
 // meanwhile), in this thread alone when n is small.
 template <typename Fn>
@@ -94,51 +137,40 @@ void forStretches(size_t n, Fn fn) {
 
 } // namespace
 
-// Points in Morton order, halved by count: every subtree is a run of the Z-order curve, as
-// compact as median splits in practice (the photon pass runs as fast: docs/benchmarks.md)
-// and built in linear time, which matters when every SPPM iteration builds a new tree. The
-// 80-byte HitPoints are read once for their positions and moved once; the rest works on the
-// 16-byte positions.
-void HitPointTreeBuilder::build(std::vector<HitPoint>& hitPoints, HitPointTree& tree, int leafSize) {
+// Either split reorders the HitPoints into leaf order, reading the 80-byte HitPoints once for
+// their positions and moving them once; the rest works on 16-byte entries.
+void HitPointTreeBuilder::build(std::vector<HitPoint>& hitPoints, HitPointTree& tree, HitPointTreeSplit split) {
     size_t n = hitPoints.size();
     tree.depth = 0;
-    while ((n >> tree.depth) > size_t(leafSize)) ++tree.depth;
+    while ((n >> tree.depth) > size_t(kLeafSize)) ++tree.depth;
     // The nodes and, after them, the leaf points, in one allocation (growing it later would
     // copy the nodes and leave the old block to the heap each SPPM iteration).
     tree.nodes.resize(size_t(tree.nodeCount()) + (n + 1) / 2);
-    positions_.resize(n);
-    std::array<float, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    for (size_t i = 0; i < n; ++i) {
-        const float p[3] = {hitPoints[i].position.x, hitPoints[i].position.y, hitPoints[i].position.z};
-        positions_[i] = float4{p[0], p[1], p[2], kdStateBits(uint32_t(hitPoints[i].state))};
-        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
-    }
-    double cellsPerUnit[3];
-    for (int k = 0; k < 3; ++k) {
-        double extent = double(hi[k]) - double(lo[k]);
-        cellsPerUnit[k] = extent > 0 ? kCellsPerAxis / extent : 0.0;
-    }
-    keys_.resize(n);
+    entries_.resize(n);
+    // A NaN coordinate becomes infinite: the splits' comparisons need a strict weak order, and
+    // no photon lands within a radius of it.
+    auto ordered = [](float x) { return std::isnan(x) ? INFINITY : x; };
     forStretches(n, [&](size_t begin, size_t end) {
         for (size_t i = begin; i < end; ++i) {
-            const float p[3] = {positions_[i].x, positions_[i].y, positions_[i].z};
-            uint32_t code = 0;
-            for (int k = 0; k < 3; ++k) {
-                // In double: the box may span more than float's range.
-                double cell = (double(p[k]) - double(lo[k])) * cellsPerUnit[k];
-                code |= spreadBits(uint32_t(std::clamp(cell, 0.0, double(kCellsPerAxis - 1)))) << k;
-            }
-            keys_[i] = Key{code, uint32_t(i)};
+            const float4& p = hitPoints[i].position;
+            entries_[i] = Entry{{ordered(p.x), ordered(p.y), ordered(p.z)}, uint32_t(i)};
         }
     });
-    radixSort(keys_, scratch_, offsets_);
+    if (split == HitPointTreeSplit::Median) {
+        int threadLevels = 0;
+        while ((1u << threadLevels) < std::clamp(std::thread::hardware_concurrency(), 1u, 8u)) ++threadLevels;
+        splitAtMedians(entries_.data(), 0, int(n), 0, tree.depth, threadLevels);
+    } else {
+        sortByMortonCode();
+    }
     ordered_.resize(n);
     static_assert(sizeof(KdNode) == 2 * sizeof(float4), "two leaf points to a node");
     float4* leafPoints = tree.leafPoints();
     forStretches(n, [&](size_t begin, size_t end) {
         for (size_t i = begin; i < end; ++i) {
-            ordered_[i] = hitPoints[keys_[i].index];
-            leafPoints[i] = positions_[keys_[i].index];
+            const Entry& e = entries_[i];
+            ordered_[i] = hitPoints[e.index];
+            leafPoints[i] = float4{e.position[0], e.position[1], e.position[2], kdStateBits(uint32_t(ordered_[i].state))};
         }
     });
     hitPoints.swap(ordered_);
@@ -147,9 +179,43 @@ void HitPointTreeBuilder::build(std::vector<HitPoint>& hitPoints, HitPointTree& 
     buildNode(leafPoints, tree.nodes, 0, 0, int(n), 0, tree.depth);
 }
 
-HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, int leafSize) {
+// Morton order, halved by count (buildNode): every subtree is a run of the Z-order curve,
+// built in linear time.
+void HitPointTreeBuilder::sortByMortonCode() {
+    size_t n = entries_.size();
+    std::array<float, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (const Entry& e : entries_)
+        for (int k = 0; k < 3; ++k)
+            if (std::isfinite(e.position[k])) { lo[k] = std::min(lo[k], e.position[k]); hi[k] = std::max(hi[k], e.position[k]); }
+    double cellsPerUnit[3];
+    for (int k = 0; k < 3; ++k) {
+        double extent = double(hi[k]) - double(lo[k]);
+        cellsPerUnit[k] = extent > 0 ? kCellsPerAxis / extent : 0.0;
+    }
+    keys_.resize(n);
+    forStretches(n, [&](size_t begin, size_t end) {
+        for (size_t i = begin; i < end; ++i) {
+            uint32_t code = 0;
+            for (int k = 0; k < 3; ++k) {
+                // In double: the box may span more than float's range.
+                double cell = (double(entries_[i].position[k]) - double(lo[k])) * cellsPerUnit[k];
+                if (!(cell >= 0.0)) cell = 0.0; // also NaN: an infinite coordinate on a flat axis
+                code |= spreadBits(uint32_t(std::min(cell, double(kCellsPerAxis - 1)))) << k;
+            }
+            keys_[i] = Key{code, uint32_t(i)};
+        }
+    });
+    radixSort(keys_, scratch_, offsets_);
+    sorted_.resize(n);
+    forStretches(n, [&](size_t begin, size_t end) {
+        for (size_t i = begin; i < end; ++i) sorted_[i] = entries_[keys_[i].index];
+    });
+    entries_.swap(sorted_);
+}
+
+HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, HitPointTreeSplit split) {
     HitPointTree tree;
-    HitPointTreeBuilder().build(hitPoints, tree, leafSize);
+    HitPointTreeBuilder().build(hitPoints, tree, split);
     return tree;
 }
 

@@ -22,26 +22,40 @@ struct HitPointTree {
     void setLeafState(size_t i, int state) { leafPoints()[i].w = kdStateBits(uint32_t(state)); }
 };
 
+// How the HitPoints are halved at each node (by count either way, so the tree is complete).
+// Median: at the median of the node's longest axis, which keeps boxes compact: the photon
+// walk tests about half the nodes (docs/benchmarks.md, "Fifth round"), but the build takes
+// about twice as long (n log n). Morton: along the Z-order curve, linear time, for a tree that
+// serves one SPPM iteration's few deposits.
+enum class HitPointTreeSplit { Median, Morton };
+
 // Builds trees again and again (one per SPPM iteration) in the same memory: fresh buffers of
 // tens of MB cost more in page faults than the build itself (docs/benchmarks.md).
 class HitPointTreeBuilder {
 public:
-    // Reorders hitPoints so every leaf holds a contiguous range of at most about leafSize,
+    // Reorders hitPoints so every leaf holds a contiguous range of at most about kLeafSize,
     // and rebuilds `tree` for them.
-    void build(std::vector<HitPoint>& hitPoints, HitPointTree& tree, int leafSize = 8);
+    void build(std::vector<HitPoint>& hitPoints, HitPointTree& tree, HitPointTreeSplit split = HitPointTreeSplit::Median);
 
+    static constexpr int kLeafSize = 8;
+    struct Entry {
+        float position[3];
+        uint32_t index; // in the HitPoints as given
+    };
     struct Key {
         uint32_t code; // Morton code of the position in the points' bounding box
         uint32_t index;
     };
 
 private:
+    void sortByMortonCode();
+
+    std::vector<Entry> entries_, sorted_;
     std::vector<Key> keys_, scratch_;
     std::vector<uint32_t> offsets_;
     std::vector<HitPoint> ordered_;
-    std::vector<float4> positions_;
 };
 
-HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, int leafSize = 8);
+HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, HitPointTreeSplit split = HitPointTreeSplit::Median);
 
 } // namespace ppmcl

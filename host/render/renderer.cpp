@@ -250,7 +250,9 @@ void Renderer::keepReachable() {
 }
 
 void Renderer::uploadTree() {
-    treeBuilder_.build(hitPoints_, tree_);
+    // A stochastic pass's tree serves one iteration's photons, too few for the median split's
+    // longer build to pay (docs/benchmarks.md, "Fifth round").
+    treeBuilder_.build(hitPoints_, tree_, HitPointTreeSplit::Morton);
     uploadTreeNodes();
 }
 
@@ -422,10 +424,10 @@ std::string Renderer::hostMemoryShortage(const char* stage) const {
     std::string need;
     if (stochastic()) {
         // What begin() holds per pixel on the host: statistics, the HitPoints and the tree
-        // builder's reordered copy, positions and sort keys (HitPointTreeBuilder), and the
-        // largest zeroed upload (the totals).
-        size_t perPixel = sizeof(HitPointState) + 2 * sizeof(HitPoint) + sizeof(float4) + 2 * sizeof(HitPointTreeBuilder::Key) +
-                          4 * sizeof(cl_ulong);
+        // builder's reordered copy, entries and sort keys (HitPointTreeBuilder), the tree's leaf
+        // points, and the largest zeroed upload (the totals).
+        size_t perPixel = sizeof(HitPointState) + 2 * sizeof(HitPoint) + 2 * sizeof(HitPointTreeBuilder::Entry) +
+                          2 * sizeof(HitPointTreeBuilder::Key) + sizeof(float4) + 4 * sizeof(cl_ulong);
         need = "cannot allocate " + std::to_string((pixels * perPixel + (1 << 20) - 1) >> 20) + " MiB for ";
     }
     std::string hitPoints = hitPoints_.empty() ? "" : ", " + std::to_string(hitPoints_.size()) + " HitPoints of " +
