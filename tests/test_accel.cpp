@@ -114,3 +114,14 @@ TEST(HitPointTree, MedianSplitWalkTestsFewerNodes) {
     EXPECT_LT(median, 0.7 * morton) << "median " << median << ", Morton " << morton;
     EXPECT_LT(median, 45.0);
 }
+
+// A stochastic eye pass splits at medians only once a photon pass has been measured at 8 or
+// more times the Morton build it would lengthen.
+TEST(HitPointTree, StochasticPassesSplitAtMediansWherePhotonPassesAreLong) {
+    EXPECT_EQ(stochasticTreeSplit(0, 0), HitPointTreeSplit::Morton);     // first iteration: nothing measured
+    EXPECT_EQ(stochasticTreeSplit(1.0, 0), HitPointTreeSplit::Morton);   // no Morton build timed yet
+    EXPECT_EQ(stochasticTreeSplit(0.041, 0.019), HitPointTreeSplit::Morton); // sphere.json's iterations
+    EXPECT_EQ(stochasticTreeSplit(0.524, 0.038), HitPointTreeSplit::Median); // room.json's
+    EXPECT_EQ(stochasticTreeSplit(0.08, 0.01), HitPointTreeSplit::Median);
+    EXPECT_EQ(stochasticTreeSplit(0.0799, 0.01), HitPointTreeSplit::Morton);
+}

@@ -96,7 +96,7 @@ TEST(Cli, BadFlagsExitTwo) {
     for (const char* flags : {"--alpha 1.5", "--alpha x", "--radius 0", "--photons -3", "--photons 10Q", "--update sometimes",
                               "--time never", "--batch 0", "-o /nonexistent-directory/x.exr", "-o out.tiff", "--bogus-flag",
                               "--stats-json /nonexistent-directory/s.json", "--no-skip=bogus", "--caustic-boost 0.5",
-                              "--caustic-boost many"}) {
+                              "--caustic-boost many", "--kd-split quadtree"}) {
         fs::remove(out);
         Result r = runPpmcl("render " + tinyScene() + " " + flags + (std::string(flags).find("-o ") == 0 ? "" : " -o " + out.string()));
         EXPECT_EQ(r.exitCode, 2) << flags << ": " << r.output;
@@ -154,6 +154,21 @@ TEST(Cli, CpuDevicesUpdateUnderLocksUnlessAskedNot) {
     ASSERT_EQ(exchange.exitCode, 0) << exchange.output;
     EXPECT_EQ(locked.output.find("UPDATE_LOCKED") != std::string::npos, locks) << devices.output << locked.output;
     EXPECT_EQ(exchange.output.find("UPDATE_LOCKED"), std::string::npos) << exchange.output;
+}
+
+// --kd-split forces the HitPoint tree's split of every stochastic eye pass; the stats say
+// which it was, and how many passes split at medians.
+TEST(Cli, KdSplitChoosesEveryStochasticPassesTree) {
+    for (std::string split : {"median", "morton"}) {
+        fs::path stats = workDirectory() / ("split-" + split + ".json"), out = workDirectory() / ("split-" + split + ".exr");
+        Result r = runPpmcl("render " + tinyScene() + " -o " + out.string() + " --stats-json " + stats.string() +
+                            " --photons 40k --batch 10k --kd-split " + split);
+        ASSERT_EQ(r.exitCode, 0) << r.output;
+        nlohmann::json figures = nlohmann::json::parse(std::ifstream(stats));
+        EXPECT_EQ(figures["settings"]["kd_split"], split);
+        ASSERT_GE(figures["eye_passes"].get<int>(), 2);
+        EXPECT_EQ(figures["eye_median_split_trees"].get<int>(), split == "median" ? figures["eye_passes"].get<int>() : 0);
+    }
 }
 
 TEST(Cli, NoOpenClPlatformSaysHowToInstallOne) {

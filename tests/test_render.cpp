@@ -165,6 +165,36 @@ TEST(Render, SameSeedSameImage) {
     }
 }
 
+// The HitPoint tree's split changes where HitPoints sit in it, not which photons and shadow
+// samples they get (direct.cl: a stochastic pass's samples by pixel; a fixed pass's by the
+// HitPoint's statistics, whose index is its place in the tree): under the batch rule, whose sums do not depend on the photons' order, either split gives
+// the same image to float rounding, for the stochastic eye pass with shadow rays to an area
+// light (random samples) and for the fixed one with photons only (whose statistics follow
+// the tree's order).
+TEST(Render, TreeSplitDoesNotChangeTheImage) {
+    Scene scene = loadScene(std::string(PPMCL_SOURCE_DIR) + "/scenes/cornell-box.json");
+    scene.camera.width = 96;
+    scene.camera.height = 96;
+    scene.render.photons = 400'000;
+    scene.render.batch = 100'000;
+    scene.render.update = UpdateRule::Batch;
+    for (EyeMode eye : {EyeMode::Stochastic, EyeMode::Fixed}) {
+        RenderSettings median = scene.render;
+        median.eye = eye;
+        median.direct = eye == EyeMode::Stochastic ? DirectLight::Rays : DirectLight::Photons;
+        RenderSettings morton = median, otherSeed = median;
+        median.treeSplit = HitPointTreeSplit::Median;
+        morton.treeSplit = HitPointTreeSplit::Morton;
+        otherSeed.treeSplit = HitPointTreeSplit::Median;
+        otherSeed.seed += 1;
+        Image a = render(scene, median);
+        double split = compareImages(render(scene, morton), a).relMse, noise = compareImages(render(scene, otherSeed), a).relMse;
+        std::printf("%s eye pass: Morton against median %.2e, another seed %.2e\n", toString(eye), split, noise);
+        EXPECT_GT(noise, 1e-5) << "the seed must matter";
+        EXPECT_LT(split, 1e-9) << toString(eye);
+    }
+}
+
 // Devices without fp64 or 64-bit atomics sum in float and drain into compensated float pairs
 // on the device; on this device both paths run, and must give the same image as double sums
 // (closer than another seed's image, which differs by the noise).

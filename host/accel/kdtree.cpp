@@ -213,6 +213,12 @@ void HitPointTreeBuilder::sortByMortonCode() {
     entries_.swap(sorted_);
 }
 
+HitPointTreeSplit stochasticTreeSplit(double lastPhotonPassSeconds, double lastMortonBuildSeconds) {
+    constexpr double kMedianPaysAt = 8;
+    return lastMortonBuildSeconds > 0 && lastPhotonPassSeconds >= kMedianPaysAt * lastMortonBuildSeconds ? HitPointTreeSplit::Median
+                                                                                                         : HitPointTreeSplit::Morton;
+}
+
 HitPointTree buildHitPointTree(std::vector<HitPoint>& hitPoints, HitPointTreeSplit split) {
     HitPointTree tree;
     HitPointTreeBuilder().build(hitPoints, tree, split);

@@ -29,6 +29,14 @@ struct HitPointTree {
 // serves one SPPM iteration's few deposits.
 enum class HitPointTreeSplit { Median, Morton };
 
+// The split for a stochastic eye pass's tree, which serves one iteration's photons: Median
+// where the last iteration's photon pass took at least 8 times as long as a Morton build
+// (0: none measured yet), so the walk it saves outweighs the longer build. Measured in 8 s
+// SPPM renders: scenes/room.json (every photon deposits at many HitPoints; a photon pass 14
+// times the build) traced 20 % more photons with Median, sphere.json (photons rarely land
+// within the small radii; 2 times) 3 % fewer (docs/benchmarks.md, "Fifth round").
+HitPointTreeSplit stochasticTreeSplit(double lastPhotonPassSeconds, double lastMortonBuildSeconds);
+
 // Builds trees again and again (one per SPPM iteration) in the same memory: fresh buffers of
 // tens of MB cost more in page faults than the build itself (docs/benchmarks.md).
 class HitPointTreeBuilder {

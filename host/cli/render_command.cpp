@@ -66,6 +66,7 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
             {"eye_passes", stats.eyePasses},
             {"eye_trace_seconds", stats.eyeTraceSeconds},
             {"eye_tree_seconds", stats.treeSeconds},
+            {"eye_median_split_trees", stats.medianSplitTrees},
             {"eye_direct_seconds", stats.directSeconds},
             {"devices", stats.devices},
             {"processes", stats.processes},
@@ -74,7 +75,8 @@ nlohmann::json statsToJson(const RenderStats& stats, const RenderSettings& s, do
             {"settings",
              {{"alpha", s.alpha}, {"initial_radius", describeInitialRadius(s)}, {"eye", toString(s.eye)}, {"batch", s.batch}, {"seed", s.seed},
               {"first_photon", s.firstPhoton}, {"first_sample", s.firstSample}, {"max_depth", s.maxDepth}, {"update", toString(s.update)}, {"counting", toString(s.counting)},
-              {"direct", toString(s.direct)}}}};
+              {"direct", toString(s.direct)},
+              {"kd_split", !s.treeSplit ? "auto" : *s.treeSplit == HitPointTreeSplit::Median ? "median" : "morton"}}}};
 }
 
 void printFigures(const RenderStats& stats, double total) {

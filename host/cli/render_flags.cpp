@@ -23,6 +23,10 @@ void RenderFlags::add(CLI::App* command) {
                       "sum photons in float as devices without fp64 or 64-bit atomics do (to test that fallback)");
     command->add_flag("--exchange-updates", exchangeUpdates,
                       "update HitPoints by compare-exchange on every field, as on GPUs, not under a lock as on PoCL's x86 CPU device");
+    command->add_option("--kd-split", kdSplit,
+                        "how the HitPoint tree is split: median (compact boxes), morton (a linear-time build) or auto (median "
+                        "for the fixed eye pass; each stochastic one by the last iteration's timings)")
+        ->check(CLI::IsMember({"auto", "median", "morton"}));
     command->add_flag("--no-skip{all}", noSkip,
                       "do the work skipping saves: all, or =refit, =photon-pass, =zero-weight, =program-cache, =guiding, "
                       "=caustic-guiding, =facing-away");
@@ -41,6 +45,8 @@ void RenderFlags::apply(RenderSettings& s) const {
     if (noDeposits) s.deposits = false;
     if (floatSums) s.doubleSums = false;
     if (exchangeUpdates) s.updateLocks = false;
+    if (kdSplit == "median") s.treeSplit = HitPointTreeSplit::Median;
+    if (kdSplit == "morton") s.treeSplit = HitPointTreeSplit::Morton;
     for (const std::string& item : noSkip) {
         Skips& k = s.skips;
         if (item.empty()) throw UsageError("--no-skip=: expected " + std::string(kSkipNames) + ", got an empty value");

@@ -17,6 +17,7 @@ struct RenderFlags {
     bool noDeposits = false;
     bool floatSums = false; // the fallback of devices without fp64 or 64-bit atomics, on any device
     bool exchangeUpdates = false; // the GPUs' compare-exchange updates, on PoCL's x86 CPU device too
+    std::string kdSplit = "auto";  // the HitPoint tree's split: auto, median or morton
     std::vector<std::string> noSkip; // "all" or item names
     bool approximate = false; // Mitsuba XML: substitute what ppmcl cannot render, listing each on stderr
 

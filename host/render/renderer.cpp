@@ -249,10 +249,20 @@ void Renderer::keepReachable() {
     stats_.hitPoints = hitPoints_.size();
 }
 
+void Renderer::buildStochasticTree() {
+    // Processes build their own trees of the same HitPoints and share the HitPoints out by
+    // their index in it: they must split alike, which their own timings would not ensure.
+    HitPointTreeSplit split = settings_.treeSplit ? *settings_.treeSplit
+                              : exchange_         ? HitPointTreeSplit::Morton
+                                                  : stochasticTreeSplit(lastPhotonPassSeconds_, lastMortonBuildSeconds_);
+    auto start = Clock::now();
+    treeBuilder_.build(hitPoints_, tree_, split);
+    if (split == HitPointTreeSplit::Morton) lastMortonBuildSeconds_ = secondsSince(start);
+    else ++stats_.medianSplitTrees;
+}
+
 void Renderer::uploadTree() {
-    // A stochastic pass's tree serves one iteration's photons, too few for the median split's
-    // longer build to pay (docs/benchmarks.md, "Fifth round").
-    treeBuilder_.build(hitPoints_, tree_, HitPointTreeSplit::Morton);
+    buildStochasticTree();
     uploadTreeNodes();
 }
 
@@ -267,7 +277,7 @@ void Renderer::uploadTreeNodes() {
 }
 
 void Renderer::uploadHitPoints() {
-    treeBuilder_.build(hitPoints_, tree_);
+    treeBuilder_.build(hitPoints_, tree_, settings_.treeSplit.value_or(HitPointTreeSplit::Median));
     // Statistics per HitPoint, in the tree's order.
     states_.assign(hitPoints_.size(), HitPointState{});
     for (size_t i = 0; i < hitPoints_.size(); ++i) {
@@ -386,7 +396,8 @@ uint64_t Renderer::step(uint64_t photons) {
     for (auto& replica : replicas_) replica->photonsEmitted_ += photons;
     photonsEmitted_ += photons;
     stats_.batches += 1;
-    stats_.photonPassSeconds += secondsSince(start);
+    lastPhotonPassSeconds_ = secondsSince(start);
+    stats_.photonPassSeconds += lastPhotonPassSeconds_;
     return photons;
 }
 

@@ -34,6 +34,7 @@ struct RenderStats {
     // build, upload, refit), shadow rays.
     double eyeTraceSeconds = 0, treeSeconds = 0, directSeconds = 0;
     uint64_t eyePasses = 0;        // 1 for the fixed eye pass; one per iteration for the stochastic
+    uint64_t medianSplitTrees = 0; // stochastic eye passes whose tree was split at medians (stochasticTreeSplit)
     uint64_t hitPoints = 0;        // of the last eye pass
     uint64_t hitPointsFacingAway = 0; // not stored: no light can reach their side (Skips::facingAway)
     uint64_t photonsEmitted = 0;
@@ -132,6 +133,7 @@ private:
     void stochasticEyePass();
     void keepReachable();            // drops HitPoints that no light can reach (Skips::facingAway)
     void uploadTree();               // the kd-tree of hitPoints_ (reordering them), refitted
+    void buildStochasticTree();      // tree_ for a stochastic eye pass's hitPoints_ (reordering them)
     void uploadHitPoints();          // the fixed eye pass's: statistics per HitPoint
     void createHitPointBuffers();    // the fixed eye pass's HitPoints, states_ and their sums, on the device
     int pixelOf(size_t state) const; // the pixel that statistics `state` belong to
@@ -168,6 +170,8 @@ private:
     double powerUnit_ = 1;                    // W per device power unit (EmissionGuide::powerUnit)
     int directSamples_ = 0;                   // calls of the direct kernel, each one sample per HitPoint
     bool eyePassDue_ = false;                 // the next step starts a new iteration
+    // The last stochastic iteration's photon pass and Morton tree build (stochasticTreeSplit).
+    double lastPhotonPassSeconds_ = 0, lastMortonBuildSeconds_ = 0;
     size_t kdNodeCapacity_ = 0;               // nodes kdNodes_ and kdMaxRadius2_ can hold
 
     SceneBuffers sceneBuffers_;

@@ -281,7 +281,7 @@ void Renderer::sharedStochasticEyePass() {
     if (hitPoints_.empty())
         tree_ = HitPointTree{};
     else
-        treeBuilder_.build(hitPoints_, tree_, HitPointTreeSplit::Morton); // as Renderer::uploadTree
+        buildStochasticTree();
     for (Renderer* device : devices) device->adoptEyePass(hitPoints_, tree_, radius2);
     stats_.treeSeconds += secondsSince(start);
     start = Clock::now();

@@ -4,10 +4,12 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "accel/kdtree.h"
 #include "kernels/shared/camera.h"
 #include "kernels/shared/types.h"
 #include "util/errors.h"
@@ -71,6 +73,9 @@ struct RenderSettings {
     bool updateLocks = true;       // where takesUpdateLocks allows (PoCL on x86), update HitPoints under a lock word
     unsigned auxiliaryImages = 0;  // AUXILIARY_* bits: the AOVs snapshots carry as layers (render --aov)
     double causticBoost = 4;       // photon density toward mirrors and glass over elsewhere (caustic guiding)
+    // The HitPoint tree's split (render --kd-split); none: the median for a fixed eye pass,
+    // stochasticTreeSplit's choice for each stochastic one.
+    std::optional<HitPointTreeSplit> treeSplit;
     Skips skips;
 };
 
