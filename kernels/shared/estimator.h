@@ -22,8 +22,9 @@ typedef struct {
     uint unused;
 } ScheduleTail;
 
-INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, ScheduleTail schedule) {
-    if (k < schedule.tableSize) return table[k];
+/* R^2(k) past the table: the asymptotic tail, kept out of line so that the table lookup, which
+ * nearly every update takes, inlines into the photon kernel. */
+OUT_OF_LINE float radius2Tail(uint k, GLOBAL const float* table, ScheduleTail schedule) {
     float a = schedule.a, b = schedule.b;
     float last = (float)(schedule.tableSize - 1);
     float z = (float)k;
@@ -33,6 +34,10 @@ INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, ScheduleTail
     float tail = (a - b) * log(z / last) + 0.5f * b2 * (1.0f / z - 1.0f / last) -
                  (b3 / 6.0f) * (1.0f / (z * z) - 1.0f / (last * last));
     return table[schedule.tableSize - 1] * exp(tail);
+}
+
+INLINE float radius2AfterPhotons(uint k, GLOBAL const float* table, ScheduleTail schedule) {
+    return k < schedule.tableSize ? table[k] : radius2Tail(k, table, schedule);
 }
 
 /* The per-photon rule's R^2 after k photons of statistics whose R0^2 is initialRadius2: the

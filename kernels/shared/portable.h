@@ -9,6 +9,8 @@
 
 #define GLOBAL __global
 #define INLINE inline
+/* A rarely taken path kept out of its callers, so that they stay small enough to inline. */
+#define OUT_OF_LINE inline __attribute__((noinline))
 #define MAKE_FLOAT3(x, y, z) ((float3)((x), (y), (z)))
 #define XYZ(v) ((v).xyz)
 
@@ -20,6 +22,7 @@
 
 #define GLOBAL
 #define INLINE inline
+#define OUT_OF_LINE inline
 
 typedef uint32_t uint;
 typedef uint64_t ulong;
