@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <random>
 
 #include "accel/kdtree.h"
@@ -23,6 +24,7 @@ TEST_P(HitPointTreeSplits, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
         for (int i = 0; i < n; ++i) {
             points[i].position = f4(u(rng), u(rng) * 0.2f, u(rng));
             points[i].pixel = i; // identifies the point after reordering
+            points[i].state = 3 * i + 1;
         }
         // Positions that are not finite receive nothing, and must not upset the build.
         if (n == 100) {
@@ -31,12 +33,26 @@ TEST_P(HitPointTreeSplits, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
             points[8].position = f4(-INFINITY, NAN, INFINITY);
         }
         HitPointTree tree = buildHitPointTree(points, GetParam());
-        // Every HitPoint once, in leaf order, with its own position in the leaf points.
+        // Every HitPoint once, in leaf order, with its own position (a NaN as +inf, which no
+        // photon comes within a radius of) and its statistics' index in the leaf points.
+        std::vector<int> pixels;
         for (int i = 0; i < n; ++i) {
-            if (std::isfinite(points[i].position.x)) {
-                ASSERT_EQ(tree.leafPoints()[i].x, points[i].position.x);
+            pixels.push_back(points[i].pixel);
+            const float4& leaf = tree.leafPoints()[i];
+            const float position[3] = {points[i].position.x, points[i].position.y, points[i].position.z};
+            const float stored[3] = {leaf.x, leaf.y, leaf.z};
+            for (int k = 0; k < 3; ++k) {
+                if (std::isnan(position[k])) {
+                    EXPECT_EQ(stored[k], INFINITY) << "point " << points[i].pixel;
+                } else {
+                    EXPECT_EQ(stored[k], position[k]) << "point " << points[i].pixel;
+                }
             }
+            EXPECT_EQ(kdLeafState(leaf.w), points[i].state);
+            EXPECT_EQ(points[i].state, 3 * points[i].pixel + 1);
         }
+        std::sort(pixels.begin(), pixels.end());
+        for (int i = 0; i < n; ++i) ASSERT_EQ(pixels[i], i) << "n " << n;
         std::vector<float> radius2(n);
         for (int i = 0; i < n; ++i) radius2[points[i].pixel] = 0.01f * u(rng) * u(rng);
         // Refit on the host, as the device's refit kernels do.
@@ -66,6 +82,31 @@ TEST_P(HitPointTreeSplits, WalkFindsExactlyTheHitPointsWithinTheirRadius) {
             std::sort(found.begin(), found.end());
             ASSERT_EQ(found, expected) << "n " << n << " query " << q;
         }
+    }
+}
+
+// The builder reuses its memory (every SPPM iteration): a tree built after a larger one is
+// the tree a fresh builder makes, to the byte.
+TEST_P(HitPointTreeSplits, ReusedBuilderMakesTheFreshTree) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(-1, 1);
+    auto cloud = [&](int n) {
+        std::vector<HitPoint> points(n);
+        for (int i = 0; i < n; ++i) {
+            points[i].position = f4(u(rng), u(rng) * 0.1f, u(rng));
+            points[i].state = i;
+        }
+        return points;
+    };
+    HitPointTreeBuilder builder;
+    HitPointTree reused;
+    std::vector<HitPoint> large = cloud(70001);
+    builder.build(large, reused, GetParam());
+    for (int n : {101, 0, 7}) {
+        std::vector<HitPoint> small = cloud(n), copy = small;
+        builder.build(small, reused, GetParam());
+        HitPointTree fresh = buildHitPointTree(copy, GetParam());
+        EXPECT_TRUE(reused == fresh) << "n " << n;
     }
 }
 

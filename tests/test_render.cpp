@@ -187,8 +187,17 @@ TEST(Render, TreeSplitDoesNotChangeTheImage) {
         morton.treeSplit = HitPointTreeSplit::Morton;
         otherSeed.treeSplit = HitPointTreeSplit::Median;
         otherSeed.seed += 1;
-        Image a = render(scene, median);
-        double split = compareImages(render(scene, morton), a).relMse, noise = compareImages(render(scene, otherSeed), a).relMse;
+        auto renderWithTree = [&](const RenderSettings& settings, HitPointTree* tree) {
+            Renderer renderer(scene, settings, ppmcl::testing::context());
+            renderer.begin();
+            while (!renderer.finished()) renderer.step(settings.batch);
+            *tree = renderer.hitPointTree();
+            return renderer.snapshot();
+        };
+        HitPointTree medianTree, mortonTree;
+        Image a = renderWithTree(median, &medianTree), b = renderWithTree(morton, &mortonTree);
+        EXPECT_FALSE(medianTree == mortonTree) << "the setting must reach the " << toString(eye) << " eye pass's tree";
+        double split = compareImages(b, a).relMse, noise = compareImages(render(scene, otherSeed), a).relMse;
         std::printf("%s eye pass: Morton against median %.2e, another seed %.2e\n", toString(eye), split, noise);
         EXPECT_GT(noise, 1e-5) << "the seed must matter";
         EXPECT_LT(split, 1e-9) << toString(eye);

@@ -213,6 +213,11 @@ void HitPointTreeBuilder::sortByMortonCode() {
     entries_.swap(sorted_);
 }
 
+bool HitPointTree::operator==(const HitPointTree& other) const {
+    return depth == other.depth && nodes.size() == other.nodes.size() &&
+           std::memcmp(nodes.data(), other.nodes.data(), nodes.size() * sizeof(KdNode)) == 0;
+}
+
 HitPointTreeSplit stochasticTreeSplit(double lastPhotonPassSeconds, double lastMortonBuildSeconds) {
     constexpr double kMedianPaysAt = 8;
     return lastMortonBuildSeconds > 0 && lastPhotonPassSeconds >= kMedianPaysAt * lastMortonBuildSeconds ? HitPointTreeSplit::Median

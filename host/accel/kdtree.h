@@ -16,6 +16,7 @@ struct HitPointTree {
     int firstLeaf() const { return (1 << depth) - 1; }
     int leafCount() const { return 1 << depth; }
     int nodeCount() const { return (2 << depth) - 1; }
+    bool operator==(const HitPointTree& other) const;
     // Leaf point i is HitPoint i's position, w its statistics' index (HitPoint::state) as bits:
     // the photon pass reads the statistics through it (kernels/photon.cl).
     float4* leafPoints() { return reinterpret_cast<float4*>(nodes.data() + nodeCount()); }
@@ -24,8 +25,8 @@ struct HitPointTree {
 
 // How the HitPoints are halved at each node (by count either way, so the tree is complete).
 // Median: at the median of the node's longest axis, which keeps boxes compact: the photon
-// walk tests about half the nodes (docs/benchmarks.md, "Fifth round"), but the build takes
-// about twice as long (n log n). Morton: along the Z-order curve, linear time, for a tree that
+// walk tests about a third of the nodes (docs/benchmarks.md, "Fifth round"), but the build
+// takes about twice as long (n log n). Morton: along the Z-order curve, linear time, for a tree that
 // serves one SPPM iteration's few deposits.
 enum class HitPointTreeSplit { Median, Morton };
 
@@ -33,8 +34,9 @@ enum class HitPointTreeSplit { Median, Morton };
 // where the last iteration's photon pass took at least 8 times as long as a Morton build
 // (0: none measured yet), so the walk it saves outweighs the longer build. Measured in 8 s
 // SPPM renders: scenes/room.json (every photon deposits at many HitPoints; a photon pass 14
-// times the build) traced 20 % more photons with Median, sphere.json (photons rarely land
-// within the small radii; 2 times) 3 % fewer (docs/benchmarks.md, "Fifth round").
+// times the build) traced 20 % or more photons this way, while sphere.json (photons rarely
+// land within the small radii; 2 times) keeps Morton: medians every iteration cost it about
+// 5 % of its photons (docs/benchmarks.md, "Fifth round").
 HitPointTreeSplit stochasticTreeSplit(double lastPhotonPassSeconds, double lastMortonBuildSeconds);
 
 // Builds trees again and again (one per SPPM iteration) in the same memory: fresh buffers of

@@ -251,10 +251,12 @@ void Renderer::keepReachable() {
 
 void Renderer::buildStochasticTree() {
     // Processes build their own trees of the same HitPoints and share the HitPoints out by
-    // their index in it: they must split alike, which their own timings would not ensure.
-    HitPointTreeSplit split = settings_.treeSplit ? *settings_.treeSplit
-                              : exchange_         ? HitPointTreeSplit::Morton
-                                                  : stochasticTreeSplit(lastPhotonPassSeconds_, lastMortonBuildSeconds_);
+    // their index in it: they must split alike, which their own timings would not ensure, nor
+    // a median split's order of tied points across standard libraries (nth_element is not
+    // stable); the Morton sort is.
+    HitPointTreeSplit split = exchange_            ? HitPointTreeSplit::Morton
+                              : settings_.treeSplit ? *settings_.treeSplit
+                                                    : stochasticTreeSplit(lastPhotonPassSeconds_, lastMortonBuildSeconds_);
     auto start = Clock::now();
     treeBuilder_.build(hitPoints_, tree_, split);
     if (split == HitPointTreeSplit::Morton) lastMortonBuildSeconds_ = secondsSince(start);

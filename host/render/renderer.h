@@ -99,6 +99,7 @@ public:
     // The last eye pass's HitPoints, in the kd-tree's order.
     const std::vector<HitPoint>& hitPoints() const { return hitPoints_; }
     const Bvh& bvh() const { return bvh_; }
+    const HitPointTree& hitPointTree() const { return tree_; } // the last eye pass's
     bool stochastic() const { return settings_.eye == EyeMode::Stochastic; }
     const RenderSettings& settings() const { return settings_; } // batch resolved (resolvedBatch)
 

@@ -9,8 +9,10 @@
 
 #define GLOBAL __global
 #define INLINE inline
-/* A rarely taken path kept out of its callers, so that they stay small enough to inline. */
-#define OUT_OF_LINE inline __attribute__((noinline))
+/* A rarely taken path kept out of its callers, so that they stay small enough to inline. Not
+ * `inline`: under C99's rules an inline definition that is never inlined has no body to call
+ * (PoCL defines inline away, other clang-based drivers do not); a program is one source. */
+#define OUT_OF_LINE __attribute__((noinline))
 #define MAKE_FLOAT3(x, y, z) ((float3)((x), (y), (z)))
 #define XYZ(v) ((v).xyz)
 
