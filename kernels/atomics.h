@@ -3,7 +3,7 @@
 #ifndef PPMCL_ATOMICS_H
 #define PPMCL_ATOMICS_H
 
-inline void atomicAddFloat(volatile __global float* address, float value) {
+static inline void atomicAddFloat(volatile __global float* address, float value) {
     volatile __global uint* bits = (volatile __global uint*)address;
     union { uint bits; float value; } expected, desired;
     uint current = *bits;
@@ -14,7 +14,7 @@ inline void atomicAddFloat(volatile __global float* address, float value) {
     } while (current != expected.bits);
 }
 
-inline void atomicAddFloat3(volatile __global float* components, float3 value) {
+static inline void atomicAddFloat3(volatile __global float* components, float3 value) {
     atomicAddFloat(components + 0, value.x);
     atomicAddFloat(components + 1, value.y);
     atomicAddFloat(components + 2, value.z);
@@ -24,7 +24,7 @@ inline void atomicAddFloat3(volatile __global float* components, float3 value) {
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
 
-inline void atomicAddDouble(volatile __global ulong* address, double value) {
+static inline void atomicAddDouble(volatile __global ulong* address, double value) {
     ulong current = *address, expected;
     do {
         expected = current;
@@ -32,7 +32,7 @@ inline void atomicAddDouble(volatile __global ulong* address, double value) {
     } while (current != expected);
 }
 
-inline void atomicAddDouble3(volatile __global ulong* address, float3 value) {
+static inline void atomicAddDouble3(volatile __global ulong* address, float3 value) {
     atomicAddDouble(address + 0, (double)value.x);
     atomicAddDouble(address + 1, (double)value.y);
     atomicAddDouble(address + 2, (double)value.z);

@@ -6,7 +6,7 @@
 #include "shared/estimator.h"
 #include "shared/types.h"
 
-inline float3 batchSum(__global const HitPointState* state) {
+static inline float3 batchSum(__global const HitPointState* state) {
 #ifdef ACCUMULATE_DOUBLE
     return (float3)((float)as_double(state->batchFluxBits[0]), (float)as_double(state->batchFluxBits[1]),
                     (float)as_double(state->batchFluxBits[2]));
@@ -18,7 +18,7 @@ inline float3 batchSum(__global const HitPointState* state) {
 /* Adds x to the unevaluated sum hi + lo (Knuth's two-sum, then renormalised): about 48
  * significant bits from float arithmetic alone, for devices without fp64. It needs IEEE
  * float without reassociation, which OpenCL C gives unless -cl-fast-relaxed-math is set. */
-inline void addCompensated(__global float* hi, __global float* lo, float x) {
+static inline void addCompensated(__global float* hi, __global float* lo, float x) {
     float sum = *hi + x;
     float virtualX = sum - *hi;
     float error = (*hi - (sum - virtualX)) + (x - virtualX);

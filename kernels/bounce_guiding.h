@@ -11,7 +11,7 @@
 
 /* The cone toward sphere s from point above the surface with the given normal; 0 when the
  * point is inside the sphere or the sphere lies wholly below the surface. */
-inline int bounceCone(float4 sphere, float3 point, float3 normal, float3* axis, float* oneMinusCos) {
+static inline int bounceCone(float4 sphere, float3 point, float3 normal, float3* axis, float* oneMinusCos) {
     float3 toCentre = sphere.xyz - point;
     float distance2 = dot(toCentre, toCentre), radius2 = sphere.w * sphere.w;
     if (distance2 <= radius2) return 0;
@@ -25,7 +25,7 @@ inline int bounceCone(float4 sphere, float3 point, float3 normal, float3* axis, 
 /* A direction for a photon leaving a diffuse surface, and its weight BRDF cos / density
  * relative to cosine sampling (1 where no cone exists; 0 for a cone direction below the
  * surface: the photon ends). */
-inline float3 guidedBounce(float3 point, float3 normal, __global const float4* spheres, int sphereCount,
+static inline float3 guidedBounce(float3 point, float3 normal, __global const float4* spheres, int sphereCount,
                            float boost, Rng* rng, float* weight) {
     float totalSolidAngle = 0.0f, coneFraction = 0.0f, oneMinusCos;
     float3 axis;

@@ -12,7 +12,7 @@
 /* The numbers for one area-light sample. Stochastic: one sample per iteration, the
  * iteration's Halton point (dimensions 19, 23) rotated per pixel and light, so a pixel's
  * penumbra samples stay stratified; fixed: the random stream. */
-inline void lightSample(__global const HitPoint* hitPoint, int light, ulong seed, ulong sampleIndex, Rng* rng, float* u1,
+static inline void lightSample(__global const HitPoint* hitPoint, int light, ulong seed, ulong sampleIndex, Rng* rng, float* u1,
                         float* u2) {
 #ifdef EYE_STOCHASTIC
     Rng rotation = rngCreate(seed ^ 0x5A3D0EUL, ((ulong)hitPoint->pixel << 8) + (ulong)light);
@@ -26,7 +26,7 @@ inline void lightSample(__global const HitPoint* hitPoint, int light, ulong seed
 
 /* The cosine light arriving along `direction` is weighed by: the shading normal's, where the
  * direction is above the surface itself (geometric normal) too; else 0. */
-inline float receiverCosine(float3 direction, float3 geometric, float3 shading) {
+static inline float receiverCosine(float3 direction, float3 geometric, float3 shading) {
     return dot(direction, geometric) > 0.0f ? fmax(dot(direction, shading), 0.0f) : 0.0f;
 }
 

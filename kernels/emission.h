@@ -13,17 +13,17 @@
 /* Mirroring a uniform direction into the half-spaces facing the geometry keeps it uniform
  * there; a direction pointing away from a slab the light is outside of can never reach any
  * geometry, so nothing is lost. */
-inline float3 mirrorTowardGeometry(float3 d, float4 signs) {
+static inline float3 mirrorTowardGeometry(float3 d, float4 signs) {
     return (float3)(signs.x == 0.0f ? d.x : signs.x * fabs(d.x), signs.y == 0.0f ? d.y : signs.y * fabs(d.y),
                     signs.z == 0.0f ? d.z : signs.z * fabs(d.z));
 }
 
-inline int towardGeometry(float3 d, float4 signs) {
+static inline int towardGeometry(float3 d, float4 signs) {
     return signs.x * d.x >= 0.0f && signs.y * d.y >= 0.0f && signs.z * d.z >= 0.0f;
 }
 
 /* Does the ray (origin, unit direction) pass within the sphere (xyz centre, w radius)? */
-inline int rayMeetsSphere(float3 origin, float3 direction, float4 sphere) {
+static inline int rayMeetsSphere(float3 origin, float3 direction, float4 sphere) {
     float3 toCentre = sphere.xyz - origin;
     float along = dot(toCentre, direction);
     float3 chord = toCentre - direction * along;
@@ -33,7 +33,7 @@ inline int rayMeetsSphere(float3 origin, float3 direction, float4 sphere) {
 /* Distance back from `point` along -direction to where the ray enters the sphere (0 if the
  * sphere lies wholly behind the point's ray), computed from the sphere's centre, so every
  * quantity is of the scene's size, not the far light's distance. */
-inline float entryDistanceBehind(float3 point, float3 direction, float4 sphere) {
+static inline float entryDistanceBehind(float3 point, float3 direction, float4 sphere) {
     float3 fromCentre = point - sphere.xyz;
     float along = dot(fromCentre, direction);
     float3 chord = fromCentre - direction * along;
@@ -44,7 +44,7 @@ inline float entryDistanceBehind(float3 point, float3 direction, float4 sphere) 
 /* Is d inside cone c? For a light outside the scene sphere the test is geometric (does the
  * photon's ray meet the cone's sphere), since d and the cone's cosine both round to 1 in a
  * cone narrower than float's steps; elsewhere the cosine test. */
-inline int insideCone(__global const EmissionCone* cone, __global const Light* light, float3 origin, float3 d) {
+static inline int insideCone(__global const EmissionCone* cone, __global const Light* light, float3 origin, float3 d) {
     if (light->sceneSphere.w > 0.0f) {
         float sinMax2 = cone->oneMinusCosMax * (2.0f - cone->oneMinusCosMax);
         return rayMeetsSphere(origin, d, (float4)(cone->centre.xyz, cone->centre.w * sqrt(sinMax2)));
@@ -55,7 +55,7 @@ inline int insideCone(__global const EmissionCone* cone, __global const Light* l
 /* A Lambertian emitter's direction from `surface` (sphere and quad lights, emitting shapes):
  * cosine-weighted, guided toward specular shapes as a diffuse bounce is; the flux takes the
  * guided strategy's weight (0 for a cone direction into the light: the photon carries nothing). */
-inline float3 lambertianEmission(float3 surface, float3 normal, __global const float4* specularSpheres, int specularSphereCount,
+static inline float3 lambertianEmission(float3 surface, float3 normal, __global const float4* specularSpheres, int specularSphereCount,
                                  float causticBoost, Rng* rng, float3* flux) {
 #ifdef HAS_BOUNCE_GUIDING
     float weight;
@@ -89,7 +89,7 @@ typedef struct {
     uint unused;
 } EmissionStratum;
 
-inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
+static inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
     Rng blockRng = rngCreate(seed ^ 0x5EEDB10CUL, photon >> 16);
     EmissionStratum stratum;
     stratum.cell = (uint)(photon & 0xFFFFu);
@@ -100,7 +100,7 @@ inline EmissionStratum emissionStratum(ulong seed, ulong photon) {
 }
 
 /* The even bits of v, packed into the low half. */
-inline uint compactEvenBits(uint v) {
+static inline uint compactEvenBits(uint v) {
     v &= 0x55555555u;
     v = (v | (v >> 1)) & 0x33333333u;
     v = (v | (v >> 2)) & 0x0F0F0F0Fu;
@@ -109,13 +109,13 @@ inline uint compactEvenBits(uint v) {
     return v;
 }
 
-inline uint reverseByte(uint v) {
+static inline uint reverseByte(uint v) {
     v = ((v & 0xF0u) >> 4) | ((v & 0x0Fu) << 4);
     v = ((v & 0xCCu) >> 2) | ((v & 0x33u) << 2);
     return ((v & 0xAAu) >> 1) | ((v & 0x55u) << 1);
 }
 
-inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
+static inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
     float jitterX = rngNextFloat(rng), jitterY = rngNextFloat(rng);
     if (!stratum.stratified) return (float2)(jitterX, jitterY);
     uint tile = reverseByte(stratum.cell >> 8), inTile = stratum.cell & 0xFFu;
@@ -127,7 +127,7 @@ inline float2 emissionSquareSample(EmissionStratum stratum, Rng* rng) {
     return fmin(u, (float2)(0x1.fffffep-1f));
 }
 
-inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cones,
+static inline void emitPhoton(const SceneView* scene, __global const EmissionCone* cones,
                        __global const float4* specularSpheres, int specularSphereCount, float causticBoost,
                        Rng* rng, EmissionStratum stratum, float3* origin, float3* direction, float3* flux) {
     __global const Light* lights = scene->lights;

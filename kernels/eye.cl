@@ -33,7 +33,7 @@ typedef struct {
  * environment where the ray leaves the scene. Shadow
  * rays sample direct light at HitPoints; eye paths see lights directly or through mirrors
  * and glass, which shadow rays cannot. */
-inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction, RayHit* met, float3* emitted) {
+static inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction, RayHit* met, float3* emitted) {
     __global const Light* lights = scene->lights;
     int lightCount = scene->lightCount;
     float t = traceSceneRay(scene, origin, direction, NO_HIT, 0, met);
@@ -79,7 +79,7 @@ inline float traceEyeRay(const SceneView* scene, float3 origin, float3 direction
     return t;
 }
 
-inline void pushEyeRay(EyeRay* stack, int* stackSize, EyeRay ray) {
+static inline void pushEyeRay(EyeRay* stack, int* stackSize, EyeRay ray) {
     if (fmax(ray.weight.x, fmax(ray.weight.y, ray.weight.z)) >= MIN_PATH_WEIGHT) stack[(*stackSize)++] = ray;
 }
 

@@ -9,7 +9,7 @@
 #include "shared/materials.h"
 #include "shared/types.h"
 
-inline float3 hitPointResponse(__global const HitPoint* hitPoint, __global const Material* materials, float3 incoming) {
+static inline float3 hitPointResponse(__global const HitPoint* hitPoint, __global const Material* materials, float3 incoming) {
 #if defined(HAS_CONDUCTOR) || defined(HAS_PLASTIC)
     if (hitPoint->outgoing.w > 0.0f)
 #ifdef HAS_SHADING_NORMALS

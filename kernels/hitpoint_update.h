@@ -22,12 +22,12 @@
 
 /* Per-photon rule: R^2 after k photons, the schedule's R^2(k) for R0 = 1 scaled by these
  * statistics' own R0^2 (a pixel's, in SPPM). */
-inline float radius2AfterCount(__global const HitPointState* state, uint k, __global const float* radius2Table, ScheduleTail schedule) {
+static inline float radius2AfterCount(__global const HitPointState* state, uint k, __global const float* radius2Table, ScheduleTail schedule) {
     return perPhotonRadius2(state->radius2, k, radius2Table, schedule);
 }
 
 /* The radius photons are accepted within now, under the rule the program was built for. */
-inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
+static inline float currentRadius2(__global const HitPointState* state, __global const float* radius2Table, ScheduleTail schedule) {
 #ifdef UPDATE_PER_PHOTON
     return radius2AfterCount(state, state->count, radius2Table, schedule);
 #else
@@ -37,7 +37,7 @@ inline float currentRadius2(__global const HitPointState* state, __global const 
 
 /* Tests only: hold the count k that was read until another work-item takes it (or the window
  * ends), so that races happen even where they are rare (PoCL) and the retry path runs. */
-inline void holdRaceWindowForTests(volatile __global uint* count, uint k) {
+static inline void holdRaceWindowForTests(volatile __global uint* count, uint k) {
 #ifdef RACE_WINDOW_FOR_TESTS
     for (uint spin = 0; spin < RACE_WINDOW_FOR_TESTS && *count == k; ++spin) {
     }
@@ -48,7 +48,7 @@ inline void holdRaceWindowForTests(volatile __global uint* count, uint k) {
 #if defined(COUNT_LOST_EXCHANGES_FOR_TESTS) && !defined(UPDATE_PER_PHOTON)
 #error "COUNT_LOST_EXCHANGES_FOR_TESTS counts in batchCount, which the batch rule uses for M"
 #endif
-inline void countLostRaceForTests(__global HitPointState* state) {
+static inline void countLostRaceForTests(__global HitPointState* state) {
 #ifdef COUNT_LOST_EXCHANGES_FOR_TESTS
     atomic_inc((volatile __global uint*)&state->batchCount);
 #endif
@@ -58,19 +58,19 @@ inline void countLostRaceForTests(__global HitPointState* state) {
 /* One try: a work-item that fails goes round its loop again rather than spinning here, so
  * work-items run in lockstep (the SIMD lanes of a vectorising CPU compiler) let the holder
  * reach its unlock in the same pass. */
-inline int tryLock(__global HitPointState* state) {
+static inline int tryLock(__global HitPointState* state) {
     if (atomic_cmpxchg((volatile __global uint*)&state->lock, 0u, 1u) == 0u) return 1;
     countLostRaceForTests(state);
     return 0;
 }
 
-inline void unlock(__global HitPointState* state) {
+static inline void unlock(__global HitPointState* state) {
     mem_fence(CLK_GLOBAL_MEM_FENCE); /* what OpenCL 1.2 offers; the volatile writes are what order */
     *(volatile __global uint*)&state->lock = 0u;
 }
 
 /* The sum's read-modify-write, by the lock's holder only; in double where the device has fp64. */
-inline void addToBatchSumLocked(__global HitPointState* state, float3 value) {
+static inline void addToBatchSumLocked(__global HitPointState* state, float3 value) {
 #ifdef ACCUMULATE_DOUBLE
     volatile __global double* sum = (volatile __global double*)state->batchFluxBits;
     sum[0] += (double)value.x;
@@ -86,7 +86,7 @@ inline void addToBatchSumLocked(__global HitPointState* state, float3 value) {
 
 /* The update itself, under the lock: the fields are read and written plainly (and volatile:
  * see the top of this file). */
-inline void updateUnderLock(__global HitPointState* state, float distance2, float3 flux,
+static inline void updateUnderLock(__global HitPointState* state, float distance2, float3 flux,
                             __global const float* radius2Table, ScheduleTail schedule) {
     for (int done = 0; !done;) {
         if (!tryLock(state)) continue;
@@ -112,7 +112,7 @@ inline void updateUnderLock(__global HitPointState* state, float distance2, floa
 }
 #endif
 
-inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
+static inline void updateHitPoint(__global HitPointState* state, float distance2, float3 flux,
                            __global const float* radius2Table, ScheduleTail schedule) {
 #if defined(UPDATE_LOCKED)
     /* Radii only shrink, so a photon outside R^2 now is outside it under the lock too. */

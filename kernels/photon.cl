@@ -29,7 +29,7 @@ typedef struct {
     int kdFirstLeaf;
 } HitPointView;
 
-inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux, const HitPointView* view,
+static inline void depositPhoton(float3 point, float3 facing, float3 direction, float3 flux, const HitPointView* view,
                           __global const Material* materials) {
     __global const HitPoint* hitPoints = view->hitPoints;
     __global const KdNode* kdNodes = view->kdNodes;

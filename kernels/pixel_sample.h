@@ -9,12 +9,12 @@
 #include "shared/optics.h"
 
 /* The stream of a pixel's rotations, shared by the passes that look through it. */
-inline Rng pixelRotations(ulong seed, int pixel) { return rngCreate(seed ^ 0xE7E9A55UL, (ulong)pixel); }
+static inline Rng pixelRotations(ulong seed, int pixel) { return rngCreate(seed ^ 0xE7E9A55UL, (ulong)pixel); }
 
 /* Inlined so that each radical inverse divides by a constant base, which the compiler turns
  * into a multiplication: PoCL otherwise kept this a function of its own, dividing by a
  * variable (18 % of the stochastic eye pass's samples on sphere, docs/benchmarks.md). */
-inline __attribute__((always_inline)) void pixelSample(__global const Camera* camera, int pixel, uint iteration, Rng* pixelRng, float* rasterX, float* rasterY,
+static inline __attribute__((always_inline)) void pixelSample(__global const Camera* camera, int pixel, uint iteration, Rng* pixelRng, float* rasterX, float* rasterY,
                         float* lensU, float* lensV) {
     int x = pixel % camera->width, y = pixel / camera->width;
     *rasterX = x + 0.5f + filterOffset(camera->filter, rotatedHalton(iteration, 2, rngNextFloat(pixelRng)));

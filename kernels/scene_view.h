@@ -29,19 +29,19 @@ typedef struct {
     int instance;
 } RayHit;
 
-inline float traceSceneRay(const SceneView* scene, float3 origin, float3 direction, float tMax, int anyHit, RayHit* hit) {
+static inline float traceSceneRay(const SceneView* scene, float3 origin, float3 direction, float tMax, int anyHit, RayHit* hit) {
     return traceRay(scene->nodes, scene->primitives, scene->instances, origin, direction, 0.0f, tMax, anyHit, &hit->primitive,
                     &hit->instance);
 }
 
 /* Whether anything lies on the ray before tMax (a shadow ray). */
-inline int occluded(const SceneView* scene, float3 origin, float3 direction, float tMax) {
+static inline int occluded(const SceneView* scene, float3 origin, float3 direction, float tMax) {
     RayHit unused;
     return traceSceneRay(scene, origin, direction, tMax, 1, &unused) != NO_HIT;
 }
 
 /* The primitive a ray met, in world coordinates: a private copy that the code after the hit reads. */
-inline Primitive hitPrimitive(const SceneView* scene, RayHit hit) {
+static inline Primitive hitPrimitive(const SceneView* scene, RayHit hit) {
 #ifdef HAS_INSTANCES
     if (hit.instance >= 0) return instancePrimitive(scene->primitives + hit.primitive, scene->instances + hit.instance);
 #endif
@@ -60,7 +60,7 @@ typedef struct {
     float3 shadingFacing; /* the shading normal on that side */
 } SurfacePoint;
 
-inline SurfacePoint surfacePoint(const SceneView* scene, RayHit met, float3 origin, float3 direction, float t) {
+static inline SurfacePoint surfacePoint(const SceneView* scene, RayHit met, float3 origin, float3 direction, float t) {
     SurfacePoint s;
     Primitive primitive = hitPrimitive(scene, met);
     s.materialIndex = primitive.material;

@@ -68,6 +68,21 @@ endif()
 ppmcl_test(test_farm_parts test_farm_parts.cpp ${CMAKE_SOURCE_DIR}/host/cli/farm_part.cpp)
 add_dependencies(test_farm_parts ppmcl)
 
+# The kernels as a driver that does not inline compiles them: clang at -O0, OpenCL C 1.2,
+# warnings as errors, every call given a body (tests/kernels/check_kernels_link.sh). PoCL
+# depends on clang-15, so wherever the tests can run it is installed; without it a test that
+# fails says so.
+find_program(PPMCL_CLANG NAMES clang-15 clang)
+if(PPMCL_CLANG)
+  add_test(NAME kernels_link_without_inlining
+           COMMAND sh ${CMAKE_SOURCE_DIR}/tests/kernels/check_kernels_link.sh ${PPMCL_CLANG} ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/kernels-link-check)
+else()
+  add_test(NAME kernels_link_without_inlining
+           COMMAND sh -c "echo 'clang was not found: install clang-15 (PoCL depends on it: tools/install-dependencies.sh) and reconfigure'; exit 1")
+endif()
+set_tests_properties(kernels_link_without_inlining PROPERTIES LABELS unit)
+
 # The Python module's pytest suite, against build/ppmcl. Where the module could not be built
 # (no pybind11 or Python headers), a test that fails says so: a missing module is no pass.
 # -DPPMCL_PYTHON=OFF leaves both out.

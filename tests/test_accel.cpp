@@ -149,6 +149,21 @@ static double nodesTestedPerQuery(HitPointTreeSplit split) {
 
 // The median split keeps boxes compact where the Morton curve's runs straddle its quadrants:
 // measured 39 nodes a query against 115 (docs/benchmarks.md, "Fifth round").
+// kdSkipSubtree's closed form against its definition: climb while the node is a right child
+// (even, numbered from 0), then step to the right sibling; past the root the walk is over.
+TEST(HitPointTree, SkipSubtreeStepsToTheNextSubtreeInWalkOrder) {
+    auto climbing = [](int node) {
+        while (node != 0 && node % 2 == 0) node = (node - 1) / 2;
+        return node == 0 ? -1 : node + 1;
+    };
+    for (int node = 0; node < (1 << 22) - 1; ++node) ASSERT_EQ(kdSkipSubtree(node), climbing(node)) << "node " << node;
+    // Deeper trees, to the deepest whose node count (2 << depth) - 1 is an int.
+    for (int depth = 22; depth <= 29; ++depth) {
+        int first = (1 << depth) - 1, last = (2 << depth) - 2;
+        for (int node : {first, first + 1, first + 2, last - 1, last}) ASSERT_EQ(kdSkipSubtree(node), climbing(node)) << "node " << node;
+    }
+}
+
 TEST(HitPointTree, MedianSplitWalkTestsFewerNodes) {
     double median = nodesTestedPerQuery(HitPointTreeSplit::Median), morton = nodesTestedPerQuery(HitPointTreeSplit::Morton);
     std::printf("nodes tested a query: median split %.1f, Morton %.1f\n", median, morton);

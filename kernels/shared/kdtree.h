@@ -24,26 +24,27 @@ INLINE GLOBAL const float4* kdLeafPoints(GLOBAL const KdNode* nodes, int firstLe
 INLINE float kdStateBits(uint state) { return as_float(state + KD_STATE_BIAS); }
 INLINE int kdLeafState(float bits) { return (int)(as_uint(bits) - KD_STATE_BIAS); }
 
-/* The subtree after `node` in walk order, or -1 when the walk is over. */
+/* The subtree after `node` in walk order, or -1 when the walk is over: the right sibling of
+ * node or of its first ancestor that is a left child. Numbered from 1 (m = node + 1), right
+ * children are odd, so that ancestor is m with its trailing ones shifted out, and its sibling
+ * is (m + 1) >> ctz(m + 1): no loop of unpredictable length (host C++, KdTreeQuery: 0.77x the
+ * loop's time; docs/benchmarks.md, "Sixth round"). */
 INLINE int kdSkipSubtree(int node) {
-    for (;;) {
-        if (node == 0) return -1;
-        if (node & 1) return node + 1;
-        node = (node - 1) >> 1;
-    }
+    uint next = (uint)node + 2u;
+    uint trailingZeros = popcount((next & (0u - next)) - 1u);
+    int skipped = (int)(next >> trailingZeros) - 1;
+    return skipped == 0 ? -1 : skipped;
 }
 
 /* The first leaf at or after `node` in walk order that may hold a HitPoint within its radius
- * of p, or -1. Leaves are the nodes numbered from firstLeaf. */
+ * of p, or -1. Leaves are the nodes numbered from firstLeaf. The next node is a select, not a
+ * branch, where the compiler chooses so. */
 INLINE int kdFindLeaf(int node, float3 p, GLOBAL const KdNode* nodes,
                       GLOBAL const float* maxRadius2, int firstLeaf) {
     while (node >= 0) {
-        if (pointBoxDistance2(p, nodes[node].lo, nodes[node].hi) <= maxRadius2[node]) {
-            if (node >= firstLeaf) return node;
-            node = 2 * node + 1;
-        } else {
-            node = kdSkipSubtree(node);
-        }
+        int enter = pointBoxDistance2(p, nodes[node].lo, nodes[node].hi) <= maxRadius2[node];
+        if (enter && node >= firstLeaf) return node;
+        node = enter ? 2 * node + 1 : kdSkipSubtree(node);
     }
     return -1;
 }

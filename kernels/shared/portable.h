@@ -8,11 +8,14 @@
 #ifdef __OPENCL_VERSION__
 
 #define GLOBAL __global
-#define INLINE inline
-/* A rarely taken path kept out of its callers, so that they stay small enough to inline. Not
- * `inline`: under C99's rules an inline definition that is never inlined has no body to call
- * (PoCL defines inline away, other clang-based drivers do not); a program is one source. */
-#define OUT_OF_LINE __attribute__((noinline))
+/* static: under C99's rules, which OpenCL C follows, a plain inline definition provides no
+ * body to call where the compiler declines to inline it (at -cl-opt-disable, or a large
+ * function), and the program fails to link. PoCL defines inline away, which hid this; clang
+ * at -O0 shows it (tests/kernels/check_kernels_link.sh). Every kernel function is static
+ * inline for the same reason. */
+#define INLINE static inline
+/* A rarely taken path kept out of its callers, so that they stay small enough to inline. */
+#define OUT_OF_LINE static __attribute__((noinline))
 #define MAKE_FLOAT3(x, y, z) ((float3)((x), (y), (z)))
 #define XYZ(v) ((v).xyz)
 
@@ -63,6 +66,7 @@ inline uint as_uint(float x) {
     std::memcpy(&u, &x, sizeof u);
     return u;
 }
+inline uint popcount(uint x) { return uint(__builtin_popcount(x)); }
 inline float as_float(uint u) {
     float x;
     std::memcpy(&x, &u, sizeof x);
