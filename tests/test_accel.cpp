@@ -147,8 +147,6 @@ static double nodesTestedPerQuery(HitPointTreeSplit split) {
     return double(tested) / queries;
 }
 
-// The median split keeps boxes compact where the Morton curve's runs straddle its quadrants:
-// measured 39 nodes a query against 115 (docs/benchmarks.md, "Fifth round").
 // kdSkipSubtree's closed form against its definition: climb while the node is a right child
 // (even, numbered from 0), then step to the right sibling; past the root the walk is over.
 TEST(HitPointTree, SkipSubtreeStepsToTheNextSubtreeInWalkOrder) {
@@ -164,6 +162,8 @@ TEST(HitPointTree, SkipSubtreeStepsToTheNextSubtreeInWalkOrder) {
     }
 }
 
+// The median split keeps boxes compact where the Morton curve's runs straddle its quadrants:
+// measured 39 nodes a query against 115 (docs/benchmarks.md, "Fifth round").
 TEST(HitPointTree, MedianSplitWalkTestsFewerNodes) {
     double median = nodesTestedPerQuery(HitPointTreeSplit::Median), morton = nodesTestedPerQuery(HitPointTreeSplit::Morton);
     std::printf("nodes tested a query: median split %.1f, Morton %.1f\n", median, morton);

@@ -27,18 +27,21 @@ INLINE int kdLeafState(float bits) { return (int)(as_uint(bits) - KD_STATE_BIAS)
 /* The subtree after `node` in walk order, or -1 when the walk is over: the right sibling of
  * node or of its first ancestor that is a left child. Numbered from 1 (m = node + 1), right
  * children are odd, so that ancestor is m with its trailing ones shifted out, and its sibling
- * is (m + 1) >> ctz(m + 1): no loop of unpredictable length (host C++, KdTreeQuery: 0.77x the
- * loop's time; docs/benchmarks.md, "Sixth round"). */
+ * (numbered from 1) is (m + 1) >> ctz(m + 1); ctz as the popcount below the lowest set bit,
+ * since OpenCL 1.2 has popcount but no ctz. The loop that climbed a level a step ran a number
+ * of times the branch predictor cannot guess (host C++, KdTreeQuery: 0.75x its time;
+ * docs/benchmarks.md, "Sixth round"). */
 INLINE int kdSkipSubtree(int node) {
     uint next = (uint)node + 2u;
     uint trailingZeros = popcount((next & (0u - next)) - 1u);
-    int skipped = (int)(next >> trailingZeros) - 1;
-    return skipped == 0 ? -1 : skipped;
+    int nextSubtree = (int)(next >> trailingZeros) - 1;
+    return nextSubtree == 0 ? -1 : nextSubtree;
 }
 
 /* The first leaf at or after `node` in walk order that may hold a HitPoint within its radius
- * of p, or -1. Leaves are the nodes numbered from firstLeaf. The next node is a select, not a
- * branch, where the compiler chooses so. */
+ * of p, or -1. Leaves are the nodes numbered from firstLeaf. Whether a box is entered is as
+ * good as random to the branch predictor, so the next node is written as a select, which the
+ * compiler may make branch-free. */
 INLINE int kdFindLeaf(int node, float3 p, GLOBAL const KdNode* nodes,
                       GLOBAL const float* maxRadius2, int firstLeaf) {
     while (node >= 0) {

@@ -11,8 +11,9 @@
 /* static: under C99's rules, which OpenCL C follows, a plain inline definition provides no
  * body to call where the compiler declines to inline it (at -cl-opt-disable, or a large
  * function), and the program fails to link. PoCL defines inline away, which hid this; clang
- * at -O0 shows it (tests/kernels/check_kernels_link.sh). Every kernel function is static
- * inline for the same reason. */
+ * at -O0 shows it (tests/kernels/check_kernels_link.sh). Every helper function of the kernels
+ * (not the __kernel entry points, which OpenCL C forbids to be static) is static inline for
+ * the same reason. */
 #define INLINE static inline
 /* A rarely taken path kept out of its callers, so that they stay small enough to inline. */
 #define OUT_OF_LINE static __attribute__((noinline))
@@ -66,12 +67,12 @@ inline uint as_uint(float x) {
     std::memcpy(&u, &x, sizeof u);
     return u;
 }
-inline uint popcount(uint x) { return uint(__builtin_popcount(x)); }
 inline float as_float(uint u) {
     float x;
     std::memcpy(&x, &u, sizeof x);
     return x;
 }
+inline uint popcount(uint x) { return uint(__builtin_popcount(x)); }
 using std::acos;
 using std::atan2;
 using std::cos;

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The OpenCL program as a driver that does not inline sees it: clang (the one PoCL itself
 # depends on) compiles kernels/ppmcl.cl and tests/kernels/unit_tests.cl as OpenCL C 1.2 at -O0,
-# with warnings as errors, for three sets of the -D options kernel_options.cpp chooses from.
+# with warnings as errors, for four sets of the -D options kernel_options.cpp chooses from.
 # Under C99's inline rules a function left called but defined only `inline` becomes an
 # external declaration with no body, and clBuildProgram fails to link on such a driver (PoCL
 # defines inline away, so the renderer's own runs never show it). Any declaration other than
@@ -17,10 +17,11 @@ every="-D HAS_SPHERES -D HAS_PARALLELOGRAMS -D HAS_INSTANCES -D HAS_MIRROR -D HA
  -D HAS_SHADING_NORMALS -D HAS_SPOT_LIGHTS -D HAS_DIRECTIONAL_LIGHTS -D HAS_SUN_DISCS -D HAS_ENVIRONMENT
  -D HAS_EMITTING_SHAPES -D HAS_EMISSION_CONES -D HAS_BOUNCE_GUIDING -D MIN_PATH_WEIGHT=1e-4f"
 failed=0
-check() { # name, source file, options
+check() { # name, source file, a __kernel it must define, options
     name=$1
     file=$2
-    shift 2
+    entry=$3
+    shift 3
     # __OPENCL_VERSION__ is the driver's to define (clang alone defines __OPENCL_C_VERSION__).
     if ! "$clang" -x cl -cl-std=CL1.2 -O0 -Werror -emit-llvm -S -Xclang -finclude-default-header -target spir64 \
         -D__OPENCL_VERSION__=120 -I "$source/kernels" -I "$source/tests/kernels" "$@" "$file" -o "$work/$name.ll"; then
@@ -28,7 +29,13 @@ check() { # name, source file, options
         failed=1
         return
     fi
-    undefined=$(grep '^declare' "$work/$name.ll" | grep -v '@_Z\|@llvm\.' || true)
+    # A file that compiled to nothing would pass the check below vacuously.
+    if ! grep -q "^define.*@$entry(" "$work/$name.ll"; then
+        echo "FAIL $name: no kernel $entry in the compiled program"
+        failed=1
+        return
+    fi
+    undefined=$(grep '^declare' "$work/$name.ll" | grep -v -e '@_Z' -e '@llvm\.' || true)
     if [ -n "$undefined" ]; then
         echo "FAIL $name: functions called but given no body at -O0 (make them static inline):"
         echo "$undefined" | sed 's/^/  /'
@@ -38,11 +45,15 @@ check() { # name, source file, options
     fi
 }
 # shellcheck disable=SC2086
-check fixed-per-photon "$source/kernels/ppmcl.cl" $every -D UPDATE_PER_PHOTON -D UPDATE_LOCKED -D ACCUMULATE_DOUBLE \
-    -D COUNTING_UNIT -D DIRECT_BY_RAYS -D EYE_STACK_SIZE=16 -D STORE_ZERO_WEIGHT
+check fixed-per-photon "$source/kernels/ppmcl.cl" tracePhotons $every -D UPDATE_PER_PHOTON -D UPDATE_LOCKED \
+    -D ACCUMULATE_DOUBLE -D COUNTING_UNIT -D DIRECT_BY_RAYS -D EYE_STACK_SIZE=16 -D STORE_ZERO_WEIGHT
 # shellcheck disable=SC2086
-check stochastic-batch "$source/kernels/ppmcl.cl" $every -D UPDATE_BATCH -D EYE_STOCHASTIC -D EYE_STACK_SIZE=2 -D NO_DEPOSITS
-check fewest-options "$source/kernels/ppmcl.cl" -D HAS_SPHERES -D UPDATE_PER_PHOTON -D EYE_STACK_SIZE=4 -D MIN_PATH_WEIGHT=1e-4f
-check unit-tests "$source/tests/kernels/unit_tests.cl" -D HAS_SPHERES -D HAS_PARALLELOGRAMS -D HAS_EMISSION_CONES \
-    -D UPDATE_PER_PHOTON -D EYE_STACK_SIZE=4 -D MIN_PATH_WEIGHT=1e-4f
+check stochastic-batch "$source/kernels/ppmcl.cl" tracePhotons $every -D UPDATE_BATCH -D UPDATE_LOCKED -D EYE_STOCHASTIC \
+    -D EYE_STACK_SIZE=2
+# shellcheck disable=SC2086
+check no-deposits "$source/kernels/ppmcl.cl" eyePass $every -D UPDATE_BATCH -D NO_DEPOSITS -D EYE_STACK_SIZE=4
+check fewest-options "$source/kernels/ppmcl.cl" tracePhotons -D HAS_SPHERES -D UPDATE_PER_PHOTON -D EYE_STACK_SIZE=4 \
+    -D MIN_PATH_WEIGHT=1e-4f
+check unit-tests "$source/tests/kernels/unit_tests.cl" tracePhotons -D HAS_SPHERES -D HAS_PARALLELOGRAMS \
+    -D HAS_EMISSION_CONES -D UPDATE_PER_PHOTON -D EYE_STACK_SIZE=4 -D MIN_PATH_WEIGHT=1e-4f
 exit $failed
