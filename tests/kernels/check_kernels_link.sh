@@ -1,7 +1,8 @@
 #!/bin/sh
 # The OpenCL program as a driver that does not inline sees it: clang (the one PoCL itself
 # depends on) compiles kernels/ppmcl.cl and tests/kernels/unit_tests.cl as OpenCL C 1.2 at -O0,
-# with warnings as errors, for four sets of the -D options kernel_options.cpp chooses from.
+# with warnings as errors: ppmcl.cl under four sets of the -D options kernel_options.cpp
+# chooses from, the unit-test program under one.
 # Under C99's inline rules a function left called but defined only `inline` becomes an
 # external declaration with no body, and clBuildProgram fails to link on such a driver (PoCL
 # defines inline away, so the renderer's own runs never show it). Any declaration other than
@@ -12,10 +13,14 @@ clang=$1
 source=$2
 work=$3
 mkdir -p "$work"
-every="-D HAS_SPHERES -D HAS_PARALLELOGRAMS -D HAS_INSTANCES -D HAS_MIRROR -D HAS_GLASS -D HAS_CONDUCTOR
- -D HAS_PLASTIC -D HAS_TEXTURES -D HAS_MESH_UVS -D HAS_SPHERE_LIGHTS -D HAS_QUAD_LIGHTS -D HAS_MESH_LIGHTS
- -D HAS_SHADING_NORMALS -D HAS_SPOT_LIGHTS -D HAS_DIRECTIONAL_LIGHTS -D HAS_SUN_DISCS -D HAS_ENVIRONMENT
- -D HAS_EMITTING_SHAPES -D HAS_EMISSION_CONES -D HAS_BOUNCE_GUIDING -D MIN_PATH_WEIGHT=1e-4f"
+# Every scene feature the host can switch on, read from the options it chooses from, so a new
+# HAS_* is compiled here without a second list to keep.
+features=$(grep -o '"HAS_[A-Z_]*"' "$source/host/device/kernel_options.cpp" | tr -d '"' | sort -u)
+if [ -z "$features" ]; then
+    echo "FAIL: no HAS_* options found in $source/host/device/kernel_options.cpp"
+    exit 1
+fi
+every="$(printf -- '-D %s ' $features)-D MIN_PATH_WEIGHT=1e-4f"
 failed=0
 check() { # name, source file, a __kernel it must define, options
     name=$1
